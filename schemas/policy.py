@@ -3,6 +3,7 @@
 Each spec holds the hyper-parameters of one policy in `service/policies/`.
 """
 
+import itertools
 from typing import Annotated, Literal
 
 from pydantic import Field, field_validator
@@ -31,7 +32,7 @@ class StaticPolicySpec(WireModel):
     @field_validator("switch_epochs")
     @classmethod
     def _increasing(cls, epochs: list[int]) -> list[int]:
-        if any(e < 1 for e in epochs) or any(a >= b for a, b in zip(epochs, epochs[1:])):
+        if any(e < 1 for e in epochs) or any(a >= b for a, b in itertools.pairwise(epochs)):
             raise ValueError("switch_epochs must be positive and strictly increasing")
         return epochs
 
@@ -40,7 +41,9 @@ class AdaptivePolicySpec(WireModel):
     """Algorithm 1 (thesis 5.2.1): advance after kappa successful epochs."""
 
     kind: Literal["adaptive"] = "adaptive"
-    beta: float = Field(default=1.0, gt=0, le=100, description="Success needs mean cost <= beta*alpha.")
+    beta: float = Field(
+        default=1.0, gt=0, le=100, description="Success needs mean cost <= beta*alpha."
+    )
     kappa: int = Field(default=20, ge=1, le=100_000, description="Successful epochs to advance.")
 
 
@@ -48,7 +51,9 @@ class DistributionPolicySpec(WireModel):
     """Distribution shifting (Wu and Tian): a categorical over tasks, sampled every epoch."""
 
     kind: Literal["distribution"] = "distribution"
-    beta: float = Field(default=1.0, gt=0, le=100, description="Success needs mean cost <= beta*alpha.")
+    beta: float = Field(
+        default=1.0, gt=0, le=100, description="Success needs mean cost <= beta*alpha."
+    )
     successes_to_shift: int = Field(default=5, ge=1, le=100_000)
     failures_to_shift: int = Field(default=10, ge=1, le=100_000)
     shift: float = Field(default=0.2, gt=0, le=1, description="Share of mass moved per shift.")

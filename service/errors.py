@@ -1,5 +1,7 @@
 """Domain errors, named for what went wrong. Each carries the HTTP status it maps to."""
 
+from typing import Any
+
 
 class SafestepError(Exception):
     """Base of every error the teacher reports to a client."""
@@ -76,3 +78,13 @@ class StaleSummary(SafestepError):
 
     status = 409
     code = "stale_summary"
+
+
+def describe_validation_error(errors: list[dict[str, Any]]) -> str:
+    """'body.episodes.0.cost: Input should be greater than or equal to 0; ...'"""
+    parts = []
+    for error in errors[:10]:
+        location = ".".join(str(part) for part in error.get("loc", ()))
+        parts.append(f"{location}: {error.get('msg', 'invalid')}")
+    more = f" (+{len(errors) - 10} more)" if len(errors) > 10 else ""
+    return "; ".join(parts) + more

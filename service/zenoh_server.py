@@ -1,0 +1,141 @@
+"""The Zenoh transport: a queryable per run operation and a publisher of run events.
+
+Queries are received through a FIFO channel and answered by worker threads, so Zenoh's own
+threads never wait on the database (callbacks stay short). Handlers are thin: parse the
+payload with the `schemas` model, call the core, reply with the model's JSON or an
+`ErrorReply` through `reply_err`.
+"""
+
+import logging
+import secrets
+import threading
+from collections.abc import Callable
+from typing import Any
+
+import zenoh
+from pydantic import BaseModel, ValidationError
+
+from schemas import EpochSummary, ErrorReply, EvaluationSummary, RunEvent
+from schemas.zenoh import QUERY_OPS, events_key, session_config
+from service.errors import (
+    InvalidInput,
+    PayloadTooLarge,
+    SafestepError,
+    Unauthorized,
+    describe_validation_error,
+)
+from service.settings import Settings
+from service.teacher import TeacherService, check_same_run
+
+log = logging.getLogger(__name__)
+
+
+class ZenohServer:
+    """The teacher's Zenoh session: listens (router mode by default) and serves queries."""
+
+    def __init__(self, teacher: TeacherService, settings: Settings) -> None:
+        self.teacher = teacher
+        self.settings = settings
+        self.prefix = settings.key_prefix
+        self._session: zenoh.Session | None = None
+        self._queryable: Any = None
+        self._workers: list[threading.Thread] = []
+        self._ops: dict[str, tuple[type[BaseModel] | None, Callable[..., BaseModel], bool]] = {
+            "report": (EpochSummary, teacher.record_epoch, True),
+            "evaluation": (EvaluationSummary, teacher.record_evaluation, True),
+            "assignment": (None, teacher.current_assignment, False),
+            "info": (None, teacher.get_run, False),
+        }
+        assert set(self._ops) == set(QUERY_OPS)
+
+    def open(self) -> None:
+        config = session_config(
+            self.settings.zenoh_mode, self.settings.zenoh_listen, self.settings.zenoh_connect
+        )
+        self._session = zenoh.open(config)
+        self._queryable = self._session.declare_queryable(f"{self.prefix}/run/*/*")
+        for index in range(self.settings.zenoh_workers):
+            worker = threading.Thread(target=self._serve, name=f"zenoh-query-{index}", daemon=True)
+            worker.start()
+            self._workers.append(worker)
+        self.teacher.subscribe(self._publish_event)
+        log.info("zenoh %s listening on %s", self.settings.zenoh_mode, self.settings.zenoh_listen)
+
+    def is_open(self) -> bool:
+        return self._session is not None and not self._session.is_closed()
+
+    def close(self) -> None:
+        if self._session is None:
+            return
+        self.teacher.unsubscribe(self._publish_event)
+        self._queryable.undeclare()
+        for worker in self._workers:
+            worker.join(timeout=5)
+        self._session.close()
+        self._session = None
+
+    # -- serving ---------------------------------------------------------------------
+
+    def _serve(self) -> None:
+        while True:
+            try:
+                query = self._queryable.recv()
+            except zenoh.ZError:
+                return  # undeclared: shutting down
+            with query:
+                try:
+                    self._answer(query)
+                except Exception:
+                    log.exception("zenoh query %s failed", query.key_expr)
+                    self._reply_error(query, 500, "internal", "internal error, see teacher log")
+
+    def _answer(self, query: zenoh.Query) -> None:
+        parts = str(query.key_expr).split("/")
+        run_id, op = parts[-2], parts[-1]
+        try:
+            if op not in self._ops:
+                raise InvalidInput(f"unknown operation {op!r} (known: {', '.join(QUERY_OPS)})")
+            model, handler, mutating = self._ops[op]
+            if mutating:
+                self._authorize(query)
+            if model is None:
+                result = handler(run_id)
+            else:
+                request = model.model_validate_json(self._payload(query))
+                check_same_run(run_id, request.run_id)  # type: ignore[attr-defined]
+                result = handler(request)
+        except ValidationError as exc:
+            self._reply_error(
+                query, 422, "invalid_input", describe_validation_error(list(exc.errors()))
+            )
+            return
+        except SafestepError as exc:
+            self._reply_error(query, exc.status, exc.code, str(exc))
+            return
+        query.reply(query.key_expr, result.model_dump_json())
+
+    def _payload(self, query: zenoh.Query) -> bytes:
+        data = query.payload.to_bytes() if query.payload is not None else b""
+        if len(data) > self.settings.max_body_bytes:
+            raise PayloadTooLarge(f"payload over {self.settings.max_body_bytes} bytes")
+        if not data:
+            raise InvalidInput("this operation needs a JSON payload")
+        return data
+
+    def _authorize(self, query: zenoh.Query) -> None:
+        token = self.settings.api_token
+        if token is None:
+            return
+        sent = query.attachment.to_bytes() if query.attachment is not None else b""
+        if not secrets.compare_digest(sent, token.encode()):
+            raise Unauthorized("this teacher needs the API token as the query's attachment")
+
+    @staticmethod
+    def _reply_error(query: zenoh.Query, status: int, code: str, detail: str) -> None:
+        query.reply_err(ErrorReply(status=status, code=code, detail=detail).model_dump_json())
+
+    # -- events ----------------------------------------------------------------------
+
+    def _publish_event(self, event: RunEvent) -> None:
+        if self._session is not None:
+            self._session.put(events_key(event.run_id, self.prefix), event.model_dump_json())
