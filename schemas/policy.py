@@ -54,8 +54,12 @@ class DistributionPolicySpec(WireModel):
     beta: float = Field(
         default=1.0, gt=0, le=100, description="Success needs mean cost <= beta*alpha."
     )
-    successes_to_shift: int = Field(default=5, ge=1, le=100_000)
-    failures_to_shift: int = Field(default=10, ge=1, le=100_000)
+    successes_to_shift: int = Field(
+        default=5, ge=1, le=100_000, description="Successful epochs before mass moves harder."
+    )
+    failures_to_shift: int = Field(
+        default=10, ge=1, le=100_000, description="Failed epochs before mass moves easier."
+    )
     shift: float = Field(default=0.2, gt=0, le=1, description="Share of mass moved per shift.")
 
 
@@ -68,7 +72,12 @@ class ThresholdPolicySpec(WireModel):
         description="ma_* are computed by the teacher; value_estimate comes from learner stats.",
     )
     threshold: float = Field(default=0.05, gt=0, description="Converged when |delta| < threshold.")
-    window: int = Field(default=10, ge=1, le=10_000, description="Epochs the delta spans.")
+    window: int = Field(
+        default=10,
+        ge=1,
+        le=10_000,
+        description="Converged when the metric's range over the last window+1 epochs < threshold.",
+    )
     beta: float = Field(default=1.0, gt=0, le=100, description="Also needs MA cost <= beta*alpha.")
     min_epochs: int = Field(default=10, ge=1, le=100_000, description="Epochs on a task first.")
 

@@ -18,7 +18,7 @@ from schemas.epoch import LearnerStats
 class PolicyState(BaseModel):
     """The part of every policy's state the teacher reads: the task to train next."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     task_id: int = Field(ge=0, description="Task of the next epoch.")
 
