@@ -42,3 +42,12 @@ class TaskLayout(WireModel):
     starts: list[StartRegion] = Field(min_length=1, max_length=64)
     episode_length: int = Field(default=1000, ge=1, le=100_000)
     arena_half_size: float = Field(default=5.0, gt=0, description="Arena is [-s, s]^2.")
+    mirror_probability: float = Field(
+        default=0.0,
+        ge=0.0,
+        le=1.0,
+        description=(
+            "Chance that a reset reflects the goal and the hazards across the x axis (y -> -y);"
+            " start regions stay. Thesis 6.3.3: 'the hazard and the goal can be mirrored'."
+        ),
+    )

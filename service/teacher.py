@@ -167,7 +167,7 @@ class TeacherService:
     def list_runs(
         self, status: RunStatus | None = None, labels: dict[str, str] | None = None
     ) -> RunsPublic:
-        records = self.storage.list_runs(status.value if status else None)
+        records = self.storage.list_runs(RunStatus(status) if status else None)
         if labels:
             records = [
                 r for r in records if all(r.spec["labels"].get(k) == v for k, v in labels.items())

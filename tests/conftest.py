@@ -85,3 +85,11 @@ def teacher_process(tmp_path: Path) -> Iterator[TeacherProcess]:
     process = TeacherProcess(tmp_path / "teacher.db").start()
     yield process
     process.stop()
+
+
+@pytest.fixture(scope="module")
+def shared_teacher(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TeacherProcess]:
+    """One running teacher for a whole test module (tests make their own runs)."""
+    process = TeacherProcess(tmp_path_factory.mktemp("teacher") / "teacher.db").start()
+    yield process
+    process.stop()

@@ -60,6 +60,12 @@ class RestTeacher:
     def evaluate(self, summary: EvaluationSummary) -> EvaluationAck:
         return self._call("POST", f"/runs/{summary.run_id}/evaluations", EvaluationAck, summary)
 
+    def __enter__(self) -> "RestTeacher":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
     def close(self) -> None:
         self._client.close()
 

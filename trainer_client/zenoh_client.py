@@ -69,6 +69,12 @@ class ZenohTeacher:
     def evaluate(self, summary: EvaluationSummary) -> EvaluationAck:
         return self._query(summary.run_id, "evaluation", EvaluationAck, summary)
 
+    def __enter__(self) -> "ZenohTeacher":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
     def close(self) -> None:
         self._session.close()
 
