@@ -1,12 +1,14 @@
 """The Zenoh transport: a queryable per run operation and a publisher of run events.
 
-Queries are received through a FIFO channel and answered by worker threads, so Zenoh's own
-threads never wait on the database (callbacks stay short). Handlers are thin: parse the
+Zenoh's callback only puts each query on a queue; worker threads answer them, so Zenoh's
+own threads never wait on the database (callbacks stay short), and shutdown is a sentinel
+on the queue rather than an undeclare racing a blocked receive. Handlers are thin: parse the
 payload with the `schemas` model, call the core, reply with the model's JSON or an
 `ErrorReply` through `reply_err`.
 """
 
 import logging
+import queue
 import secrets
 import threading
 from collections.abc import Callable
@@ -40,6 +42,7 @@ class ZenohServer:
         self._session: zenoh.Session | None = None
         self._queryable: Any = None
         self._workers: list[threading.Thread] = []
+        self._queries: queue.SimpleQueue[zenoh.Query | None] = queue.SimpleQueue()
         self._ops: dict[str, tuple[type[BaseModel] | None, Callable[..., BaseModel], bool]] = {
             "report": (EpochSummary, teacher.record_epoch, True),
             "evaluation": (EvaluationSummary, teacher.record_evaluation, True),
@@ -53,7 +56,9 @@ class ZenohServer:
             self.settings.zenoh_mode, self.settings.zenoh_listen, self.settings.zenoh_connect
         )
         self._session = zenoh.open(config)
-        self._queryable = self._session.declare_queryable(f"{self.prefix}/run/*/*")
+        self._queryable = self._session.declare_queryable(
+            f"{self.prefix}/run/*/*", self._queries.put
+        )
         for index in range(self.settings.zenoh_workers):
             worker = threading.Thread(target=self._serve, name=f"zenoh-query-{index}", daemon=True)
             worker.start()
@@ -69,19 +74,18 @@ class ZenohServer:
             return
         self.teacher.unsubscribe(self._publish_event)
         self._queryable.undeclare()
+        for _ in self._workers:
+            self._queries.put(None)
         for worker in self._workers:
             worker.join(timeout=5)
+        self._workers.clear()
         self._session.close()
         self._session = None
 
     # -- serving ---------------------------------------------------------------------
 
     def _serve(self) -> None:
-        while True:
-            try:
-                query = self._queryable.recv()
-            except zenoh.ZError:
-                return  # undeclared: shutting down
+        while (query := self._queries.get()) is not None:
             with query:
                 try:
                     self._answer(query)

@@ -4,10 +4,11 @@ The schema is created on first open; `SCHEMA_REVISION` is stored in `safestep_me
 a database from another revision is refused rather than silently misread.
 """
 
+import json
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import asdict
+from dataclasses import fields
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,7 @@ from sqlalchemy import (
     String,
     Table,
     Text,
+    bindparam,
     create_engine,
     delete,
     event,
@@ -32,8 +34,9 @@ from sqlalchemy import (
     text,
     update,
 )
-from sqlalchemy.engine import Connection, Engine, make_url
+from sqlalchemy.engine import Connection, Dialect, Engine, make_url
 
+from service.storage._compiled import CompiledStatement
 from service.storage.base import (
     EpochRecord,
     EvaluationRecord,
@@ -122,69 +125,133 @@ def _utc(value: datetime | None) -> datetime | None:
     return value
 
 
+def _mapping(row: Any) -> dict[str, Any]:
+    """A SQLAlchemy row, or the dict a compiled statement returns, as a fresh dict."""
+    return row if isinstance(row, dict) else dict(row._mapping)
+
+
 def _run(row: Any) -> RunRecord:
-    data = dict(row._mapping)
+    data = _mapping(row)
     for key in ("created_at", "updated_at", "last_report_at"):
         data[key] = _utc(data[key])
     return RunRecord(**data)
 
 
 def _epoch(row: Any) -> EpochRecord:
-    data = dict(row._mapping)
+    data = _mapping(row)
     data["recorded_at"] = _utc(data["recorded_at"])
     return EpochRecord(**data)
 
 
 def _evaluation(row: Any) -> EvaluationRecord:
-    data = dict(row._mapping)
+    data = _mapping(row)
     data["recorded_at"] = _utc(data["recorded_at"])
     return EvaluationRecord(**data)
 
 
 def _transition(row: Any) -> TransitionRecord:
-    data = dict(row._mapping)
+    data = _mapping(row)
     data.pop("id")
     data["at"] = _utc(data["at"])
     return TransitionRecord(**data)
 
 
+def _values(record: object) -> dict[str, Any]:
+    """A record's fields, shallow (dataclasses.asdict deep-copies every nested dict)."""
+    return {f.name: getattr(record, f.name) for f in fields(record)}  # type: ignore[arg-type]
+
+
+# Columns a run transaction may change; the curriculum and creation time never change.
+_RUN_STATE_COLUMNS = (
+    "name",
+    "status",
+    "status_reason",
+    "policy_state",
+    "metrics_state",
+    "next_epoch",
+    "current_task",
+    "last_trained_task",
+    "updated_at",
+    "last_report_at",
+)
+_by_run = runs.c.id == bindparam("run_id")
+
+
+class _Statements:
+    """The statements of a run transaction, compiled once for the engine's dialect."""
+
+    def __init__(self, dialect: Dialect) -> None:
+        def compiled(statement: Any, table: Table, keys: Any = None) -> CompiledStatement:
+            return CompiledStatement(statement, table, dialect, keys)
+
+        run_columns = [column for column in runs.c if column.name != "curriculum"]
+        self.lock_run = compiled(select(*run_columns).where(_by_run).with_for_update(), runs)
+        self.run_curriculum = compiled(select(runs.c.curriculum).where(_by_run), runs)
+        state = {name: bindparam(name) for name in _RUN_STATE_COLUMNS}
+        self.save_state = compiled(update(runs).where(_by_run).values(state), runs)
+        self.save_spec = compiled(update(runs).where(_by_run).values(spec=bindparam("spec")), runs)
+        self.epoch = compiled(
+            select(epochs).where(
+                epochs.c.run_id == bindparam("run_id"), epochs.c.epoch == bindparam("epoch")
+            ),
+            epochs,
+        )
+        self.evaluation = compiled(
+            select(evaluations).where(
+                evaluations.c.run_id == bindparam("run_id"),
+                evaluations.c.epoch == bindparam("epoch"),
+            ),
+            evaluations,
+        )
+        self.insert = {
+            table.name: compiled(table.insert(), table, keys)
+            for table, keys in (
+                (epochs, [f.name for f in fields(EpochRecord)]),
+                (evaluations, [f.name for f in fields(EvaluationRecord)]),
+                (transitions, [f.name for f in fields(TransitionRecord)]),
+            )
+        }
+        self.delete = [
+            compiled(delete(table).where(table.c.run_id == bindparam("run_id")), table)
+            for table in (epochs, evaluations, transitions)
+        ] + [compiled(delete(runs).where(_by_run), runs)]
+
+
 class _SqlRunTransaction(RunTransaction):
-    def __init__(self, conn: Connection, run: RunRecord) -> None:
-        self._conn = conn
+    def __init__(self, cursor: Any, statements: _Statements, run: RunRecord) -> None:
+        self._cursor = cursor
+        self._sql = statements
         self.run = run
-        self._deleted = False
+        self._loaded_spec = json.dumps(run.spec, sort_keys=True)
 
     def epoch(self, epoch: int) -> EpochRecord | None:
-        row = self._conn.execute(
-            select(epochs).where(epochs.c.run_id == self.run.id, epochs.c.epoch == epoch)
-        ).first()
+        row = self._sql.epoch.fetch_one(self._cursor, {"run_id": self.run.id, "epoch": epoch})
         return _epoch(row) if row else None
 
     def evaluation(self, epoch: int) -> EvaluationRecord | None:
-        query = select(evaluations).where(
-            evaluations.c.run_id == self.run.id, evaluations.c.epoch == epoch
-        )
-        row = self._conn.execute(query).first()
+        values = {"run_id": self.run.id, "epoch": epoch}
+        row = self._sql.evaluation.fetch_one(self._cursor, values)
         return _evaluation(row) if row else None
 
     def add_epoch(self, record: EpochRecord) -> None:
-        self._conn.execute(insert(epochs).values(**asdict(record)))
+        self._sql.insert["epochs"].execute(self._cursor, _values(record))
 
     def add_evaluation(self, record: EvaluationRecord) -> None:
-        self._conn.execute(insert(evaluations).values(**asdict(record)))
+        self._sql.insert["evaluations"].execute(self._cursor, _values(record))
 
     def add_transition(self, record: TransitionRecord) -> None:
-        self._conn.execute(insert(transitions).values(**asdict(record)))
+        self._sql.insert["transitions"].execute(self._cursor, _values(record))
 
     def save_run(self) -> None:
-        values = asdict(self.run)
-        run_id = values.pop("id")
-        self._conn.execute(update(runs).where(runs.c.id == run_id).values(**values))
+        run = self.run
+        state = {name: getattr(run, name) for name in _RUN_STATE_COLUMNS}
+        self._sql.save_state.execute(self._cursor, {"run_id": run.id, **state})
+        if json.dumps(run.spec, sort_keys=True) != self._loaded_spec:
+            self._sql.save_spec.execute(self._cursor, {"run_id": run.id, "spec": run.spec})
 
     def delete_run(self) -> None:
-        for table in (epochs, evaluations, transitions):
-            self._conn.execute(delete(table).where(table.c.run_id == self.run.id))
-        self._conn.execute(delete(runs).where(runs.c.id == self.run.id))
+        for statement in self._sql.delete:
+            statement.execute(self._cursor, {"run_id": self.run.id})
 
 
 class SqlStorage(Storage):
@@ -206,6 +273,8 @@ class SqlStorage(Storage):
         # SQLite allows one writer: serialise this process's writers here instead of
         # letting them spin on the database lock.
         self._write_lock = threading.Lock() if self.is_sqlite else None
+        self._curricula: dict[str, dict[str, Any]] = {}
+        self._sql = _Statements(self.engine.dialect)
         self._create_schema()
 
     def _configure_sqlite(self, synchronous: str) -> None:
@@ -259,8 +328,8 @@ class SqlStorage(Storage):
 
     def create_run(self, run: RunRecord, transition: TransitionRecord) -> None:
         with self._writing() as conn:
-            conn.execute(insert(runs).values(**asdict(run)))
-            conn.execute(insert(transitions).values(**asdict(transition)))
+            conn.execute(runs.insert(), _values(run))
+            conn.execute(transitions.insert(), _values(transition))
 
     def get_run(self, run_id: str) -> RunRecord | None:
         with self._reading() as conn:
@@ -276,9 +345,41 @@ class SqlStorage(Storage):
 
     @contextmanager
     def transaction(self, run_id: str) -> Iterator[RunTransaction | None]:
-        with self._writing() as conn:
-            row = conn.execute(select(runs).where(runs.c.id == run_id).with_for_update()).first()
-            yield _SqlRunTransaction(conn, _run(row)) if row else None
+        """The run's row locked on a bare DBAPI connection (see `_compiled` for why)."""
+        lock = self._write_lock
+        if lock is not None:
+            lock.acquire()
+        try:
+            connection = self.engine.raw_connection()
+            try:
+                cursor = connection.cursor()
+                if self.is_sqlite:
+                    cursor.execute("BEGIN IMMEDIATE")
+                try:
+                    row = self._sql.lock_run.fetch_one(cursor, {"run_id": run_id})
+                    if row is None:
+                        yield None
+                    else:
+                        row["curriculum"] = self._curriculum(cursor, run_id)
+                        yield _SqlRunTransaction(cursor, self._sql, _run(row))
+                except BaseException:
+                    connection.rollback()
+                    raise
+                connection.commit()
+            finally:
+                connection.close()
+        finally:
+            if lock is not None:
+                lock.release()
+
+    def _curriculum(self, cursor: Any, run_id: str) -> dict[str, Any]:
+        """A run's curriculum never changes: read (and parse) it once per process."""
+        cached = self._curricula.get(run_id)
+        if cached is None:
+            row = self._sql.run_curriculum.fetch_one(cursor, {"run_id": run_id})
+            assert row is not None
+            cached = self._curricula[run_id] = row["curriculum"]
+        return cached
 
     def epochs(self, run_id: str) -> Iterator[EpochRecord]:
         query = select(epochs).where(epochs.c.run_id == run_id).order_by(epochs.c.epoch)

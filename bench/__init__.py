@@ -1,0 +1,1 @@
+"""Benchmarks, run by hand: `python -m bench.<name>`. Each prints its figures."""

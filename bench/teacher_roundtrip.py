@@ -1,0 +1,216 @@
+"""Report -> assignment round trips of the teacher, beside bare Zenoh and bare FastAPI.
+
+Prints p50/p99 per transport with the durable write included, the ratio to the bare
+round trip, the cost per summary early vs late in a run and with 1 vs 1,000 live runs,
+and the throughput of 200 concurrent scripted trainers. Everything on 127.0.0.1; every
+loop is bounded.
+
+    python -m bench.teacher_roundtrip [--n 2000]
+"""
+
+import argparse
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import httpx
+import zenoh
+from rich.console import Console
+from rich.table import Table
+
+from schemas import EpisodeStats, EpochSummary
+from schemas.zenoh import session_config
+from tests.conftest import ROOT, TeacherProcess, free_port
+from trainer_client.loop import train_run
+from trainer_client.rest import RestTeacher
+from trainer_client.scripted import ScriptedLearner
+from trainer_client.zenoh_client import ZenohTeacher
+
+console = Console()
+EPISODES = [EpisodeStats(ret=3.0, cost=2.0, length=500, goal_reached=True)] * 2
+
+
+def percentiles(samples: list[float]) -> tuple[float, float]:
+    ordered = sorted(samples)
+    return statistics.median(ordered) * 1e3, ordered[int(len(ordered) * 0.99) - 1] * 1e3
+
+
+def timed(call: Callable[[], object], n: int) -> list[float]:
+    for _ in range(min(200, n)):  # warm-up
+        call()
+    samples = []
+    for _ in range(n):
+        start = time.perf_counter()
+        call()
+        samples.append(time.perf_counter() - start)
+    return samples
+
+
+def start_echo(kind: str, address: str) -> subprocess.Popen:
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "bench.echo_servers", kind, address], cwd=ROOT,
+        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+    )
+    if kind == "zenoh":
+        proc.stdout.readline()
+    else:
+        for _ in range(100):
+            try:
+                httpx.get(f"http://127.0.0.1:{address}/health", timeout=1)
+                break
+            except httpx.TransportError:
+                time.sleep(0.1)
+    return proc
+
+
+def new_run(url: str, budget: int) -> str:
+    spec = {"curriculum": "main", "policy": {"kind": "adaptive"}, "epoch_budget": budget,
+            "eval_every": 0}
+    run_id = httpx.post(url + "/runs", json=spec).json()["id"]
+    httpx.post(f"{url}/runs/{run_id}/start").raise_for_status()
+    return run_id
+
+
+class Reporter:
+    """Reports consecutive epochs of one run through a client."""
+
+    def __init__(self, client, run_id: str) -> None:
+        self.client, self.run_id, self.epoch, self.task = client, run_id, 0, 0
+
+    def __call__(self) -> None:
+        answer = self.client.report(EpochSummary(run_id=self.run_id, epoch=self.epoch,
+                                                 task_id=self.task, env_steps=1000,
+                                                 episodes=EPISODES))
+        self.epoch, self.task = answer.epoch, answer.task_id
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--n", type=int, default=2000, help="round trips per measurement")
+    parser.add_argument("--trainers", type=int, default=200)
+    parser.add_argument("--epochs", type=int, default=50)
+    parser.add_argument("--skip-load", action="store_true", help="round trips only")
+    args = parser.parse_args()
+    n = args.n
+    rows: list[tuple[str, float, float, str]] = []
+    tmp = Path(tempfile.mkdtemp(prefix="safestep-bench-"))
+
+    # bare references
+    zenoh_endpoint = f"tcp/127.0.0.1:{free_port()}"
+    http_port = free_port()
+    echoes = [start_echo("zenoh", zenoh_endpoint), start_echo("fastapi", str(http_port))]
+    payload = EpochSummary(run_id="x", epoch=0, task_id=0, env_steps=1000,
+                           episodes=EPISODES).model_dump_json()
+    with zenoh.open(session_config("client", connect=[zenoh_endpoint])) as session:
+        bare_zenoh = percentiles(timed(lambda: list(session.get("echo/x", payload=payload)), n))
+    with httpx.Client() as http:
+        bare_http = percentiles(timed(lambda: http.post(
+            f"http://127.0.0.1:{http_port}/echo", content=payload), n))
+    for proc in echoes:
+        proc.kill()
+    rows += [("bare Zenoh get (echo)", *bare_zenoh, ""),
+             ("bare FastAPI POST (httpx echo)", *bare_http, "")]
+
+    teacher = TeacherProcess(tmp / "bench.db").start()
+    try:
+        with ZenohTeacher(teacher.zenoh) as zclient, RestTeacher(teacher.url) as rclient:
+            z = percentiles(timed(Reporter(zclient, new_run(teacher.url, 10**7)), n))
+            r = percentiles(timed(Reporter(rclient, new_run(teacher.url, 10**7)), n))
+            rows += [("teacher report over Zenoh", *z, f"{z[0] / bare_zenoh[0]:.1f}x bare"),
+                     ("teacher report over REST", *r, f"{r[0] / bare_http[0]:.1f}x bare")]
+
+            # early vs late in a run
+            reporter = Reporter(zclient, new_run(teacher.url, 10**7))
+            early = percentiles(timed(reporter, 300))
+            while reporter.epoch < 10_000:
+                reporter()
+            late = percentiles(timed(reporter, 300))
+            rows += [("Zenoh report at epoch ~10", *early, ""),
+                     ("Zenoh report at epoch ~10,000", *late, f"{late[0] / early[0]:.2f}x")]
+
+            # 1 vs 1,000 live runs
+            single = percentiles(timed(Reporter(zclient, new_run(teacher.url, 10**7)), 500))
+            reporters = [Reporter(zclient, new_run(teacher.url, 10**7)) for _ in range(1000)]
+            index = iter(range(10**9))
+            many = percentiles(timed(lambda: reporters[next(index) % 1000](), 2000))
+            rows += [("Zenoh report, 1 live run", *single, ""),
+                     ("Zenoh report, 1,000 live runs", *many, f"{many[0] / single[0]:.2f}x")]
+    finally:
+        teacher.stop()
+
+    table = Table("measurement", "p50 ms", "p99 ms", "note", title=f"round trips (n={n})")
+    for name, p50, p99, note in rows:
+        table.add_row(name, f"{p50:.3f}", f"{p99:.3f}", note)
+    console.print(table)
+    for transport in () if args.skip_load else ("zenoh", "rest"):
+        concurrent_trainers(tmp, transport, args.trainers, args.epochs)
+
+
+def concurrent_trainers(tmp: Path, transport: str, trainers: int, epochs: int) -> None:
+    """`trainers` threads, each a scripted trainer for `epochs` epochs; all accounted for."""
+    teacher = TeacherProcess(tmp / f"load-{transport}.db").start()
+    try:
+        run_ids = [new_run(teacher.url, epochs) for _ in range(trainers)]
+        sessions = 8
+        if transport == "zenoh":
+            clients = [ZenohTeacher(teacher.zenoh) for _ in range(sessions)]
+        else:
+            clients = [RestTeacher(teacher.url) for _ in range(trainers)]
+        latencies: list[float] = []
+        errors: list[BaseException] = []
+
+        def one(i: int) -> None:
+            client = clients[i % len(clients)]
+            timed_client = _Timed(client, latencies)
+            try:
+                train_run(timed_client, run_ids[i], ScriptedLearner(seed=i))
+            except BaseException as exc:
+                errors.append(exc)
+
+        threads = [threading.Thread(target=one, args=(i,)) for i in range(trainers)]
+        start = time.perf_counter()
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join(timeout=600)
+        elapsed = time.perf_counter() - start
+        for client in clients:
+            client.close()
+        runs = httpx.get(teacher.url + "/runs").json()["runs"]
+        recorded = sum(run["next_epoch"] for run in runs)
+        episodes = sum(run["episodes"] for run in runs)
+        p50, p99 = percentiles(latencies)
+        console.print(
+            f"{transport}: {trainers} trainers x {epochs} epochs: {recorded} of "
+            f"{trainers * epochs} summaries recorded ({episodes} episodes, expected "
+            f"{trainers * epochs * 3}), {len(errors)} errors, {elapsed:.1f} s, "
+            f"{recorded / elapsed:.0f} summaries/s, decision latency p50 {p50:.2f} ms "
+            f"p99 {p99:.2f} ms"
+        )
+    finally:
+        teacher.stop()
+
+
+class _Timed:
+    """A Teacher wrapper that records the latency of each report."""
+
+    def __init__(self, inner, latencies: list[float]) -> None:
+        self.inner, self.latencies = inner, latencies
+
+    def report(self, summary):
+        start = time.perf_counter()
+        answer = self.inner.report(summary)
+        self.latencies.append(time.perf_counter() - start)
+        return answer
+
+    def __getattr__(self, name: str):
+        return getattr(self.inner, name)
+
+
+if __name__ == "__main__":
+    main()
