@@ -6,6 +6,7 @@ Keys (prefix `safestep` by default):
 - `{prefix}/run/{run_id}/evaluation`  query, payload `EvaluationSummary` -> `EvaluationAck`
 - `{prefix}/run/{run_id}/assignment`  query, no payload -> `Assignment`
 - `{prefix}/run/{run_id}/info`        query, no payload -> `RunPublic`
+- `{prefix}/run/{run_id}/curriculum`  query, no payload -> `CurriculumSpec` (the run's own)
 - `{prefix}/run/{run_id}/events`      publications of `RunEvent` (subscribe to
   `{prefix}/run/*/events` for all runs)
 
@@ -20,7 +21,7 @@ if TYPE_CHECKING:
     import zenoh
 
 DEFAULT_PREFIX = "safestep"
-QUERY_OPS = ("report", "evaluation", "assignment", "info")
+QUERY_OPS = ("report", "evaluation", "assignment", "info", "curriculum")
 
 
 def run_key(run_id: str, op: str, prefix: str = DEFAULT_PREFIX) -> str:

@@ -4,8 +4,11 @@ Run management talks to a teacher over REST (`--teacher`, env SAFESTEP_URL), so 
 works against a local daemon and a remote one alike.
 """
 
+import contextlib
 import json
 import logging
+import threading
+import time
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -18,6 +21,7 @@ from rich.table import Table
 from schemas import WIRE_MODELS, PolicySpec, Progression, RunCreate, RunPublic, RunsPublic
 from schemas.policy import POLICY_KINDS
 from service.errors import describe_validation_error
+from trainer_client.cli import train
 
 app = typer.Typer(help="safestep: a curriculum teacher for safe reinforcement learning.")
 runs_app = typer.Typer(help="Create, inspect, start and stop runs.")
@@ -95,6 +99,72 @@ def serve(
         f"store {settings.database_url}"
     )
     uvicorn.run(create_app(settings), host=settings.host, port=settings.port, log_level=log_level)
+
+
+@app.command()
+def demo(
+    epochs: Annotated[int, typer.Option(help="Epochs to train (1000 env steps each).")] = 6,
+    kappa: Annotated[int, typer.Option(help="Adaptive policy: successes to advance.")] = 2,
+    port: Annotated[int, typer.Option(help="REST port.")] = 8000,
+    zenoh_port: Annotated[int, typer.Option(help="Zenoh port.")] = 7447,
+    database_url: Annotated[str, typer.Option("--db")] = "sqlite:///safestep-demo.db",
+    keep_serving: Annotated[bool, typer.Option(help="Serve the dashboard afterwards.")] = True,
+) -> None:
+    """Start a teacher and one OmniSafe trainer (PPOLag, main curriculum, adaptive policy)."""
+    import uvicorn
+
+    from service.app import create_app
+    from service.settings import Settings
+    from trainer_client.cli import train_worker
+    from trainer_client.zenoh_client import ZenohTeacher
+
+    settings = Settings(
+        database_url=database_url, port=port, zenoh_listen=[f"tcp/127.0.0.1:{zenoh_port}"]
+    )
+    server = uvicorn.Server(
+        uvicorn.Config(create_app(settings), host="127.0.0.1", port=port, log_level="warning")
+    )
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    url = f"http://127.0.0.1:{port}"
+    _wait_for(url, thread)
+    console.print(f"teacher up: REST {url} (docs {url}/docs), zenoh tcp/127.0.0.1:{zenoh_port}")
+    spec = {
+        "name": "demo",
+        "curriculum": "main",
+        "policy": {"kind": "adaptive", "beta": 1.0, "kappa": kappa},
+        "epoch_budget": epochs,
+        "eval_every": max(1, epochs // 2),
+        "labels": {"algo": "PPOLag", "demo": "true"},
+    }
+    run = RunPublic.model_validate(_request(url, None, "POST", "/runs", spec))
+    _request(url, None, "POST", f"/runs/{run.id}/start")
+    console.print(f"run {run.id}: {epochs} epochs of PPOLag, adaptive(beta=1.0, kappa={kappa})")
+    with ZenohTeacher(f"tcp/127.0.0.1:{zenoh_port}") as teacher:
+        train_worker(teacher, run.id, None, Path("runs"), "demo")
+    print_progression(
+        Progression.model_validate(_request(url, None, "GET", f"/runs/{run.id}/progression"))
+    )
+    console.print(f"dashboard: {url}/")
+    if keep_serving:
+        console.print("serving until Ctrl-C")
+        with contextlib.suppress(KeyboardInterrupt):
+            thread.join()
+    server.should_exit = True
+    thread.join(timeout=10)
+
+
+def _wait_for(url: str, thread: threading.Thread, timeout: float = 30) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if not thread.is_alive():
+            raise _fail(f"the teacher did not start (is port {url.rsplit(':', 1)[1]} taken?)")
+        try:
+            if httpx.get(url + "/health", timeout=1).status_code == 200:
+                return
+        except httpx.TransportError:
+            time.sleep(0.1)
+    raise _fail("the teacher did not come up in time")
 
 
 # -- runs ----------------------------------------------------------------------------
@@ -311,6 +381,8 @@ def schema_export(
         path.write_text(json.dumps(model.model_json_schema(), indent=2) + "\n")
     console.print(f"wrote {len(WIRE_MODELS)} schemas to {directory}")
 
+
+app.command()(train)
 
 if __name__ == "__main__":
     app()

@@ -175,6 +175,10 @@ class TeacherService:
         public = [self._public(record) for record in records]
         return RunsPublic(runs=public, count=len(public))
 
+    def run_curriculum(self, run_id: str) -> CurriculumSpec:
+        """The run's own curriculum (cut at its target), as a trainer builds its tasks from."""
+        return CurriculumSpec.model_validate(self._load(run_id).curriculum)
+
     def update_run(self, run_id: str, update: RunUpdate) -> RunPublic:
         with self._transaction(run_id) as tx:
             if "name" in update.model_fields_set:

@@ -48,6 +48,7 @@ class ZenohServer:
             "evaluation": (EvaluationSummary, teacher.record_evaluation, True),
             "assignment": (None, teacher.current_assignment, False),
             "info": (None, teacher.get_run, False),
+            "curriculum": (None, teacher.run_curriculum, False),
         }
         assert set(self._ops) == set(QUERY_OPS)
 

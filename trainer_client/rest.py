@@ -5,7 +5,14 @@ from typing import Any, TypeVar
 import httpx
 from pydantic import BaseModel
 
-from schemas import Assignment, EpochSummary, EvaluationAck, EvaluationSummary, RunPublic
+from schemas import (
+    Assignment,
+    CurriculumSpec,
+    EpochSummary,
+    EvaluationAck,
+    EvaluationSummary,
+    RunPublic,
+)
 from trainer_client.retry import RetryPolicy, with_retries
 from trainer_client.teacher import TeacherError
 
@@ -50,6 +57,9 @@ class RestTeacher:
 
     def run(self, run_id: str) -> RunPublic:
         return self._call("GET", f"/runs/{run_id}", RunPublic)
+
+    def curriculum(self, run_id: str) -> CurriculumSpec:
+        return self._call("GET", f"/runs/{run_id}/curriculum", CurriculumSpec)
 
     def assignment(self, run_id: str) -> Assignment:
         return self._call("GET", f"/runs/{run_id}/assignment", Assignment)

@@ -7,7 +7,14 @@ connection without double counting.
 
 from typing import Protocol
 
-from schemas import Assignment, EpochSummary, EvaluationAck, EvaluationSummary, RunPublic
+from schemas import (
+    Assignment,
+    CurriculumSpec,
+    EpochSummary,
+    EvaluationAck,
+    EvaluationSummary,
+    RunPublic,
+)
 
 
 class TeacherError(Exception):
@@ -29,6 +36,10 @@ class Teacher(Protocol):
 
     def run(self, run_id: str) -> RunPublic:
         """The run's spec and status."""
+        ...
+
+    def curriculum(self, run_id: str) -> CurriculumSpec:
+        """The run's curriculum with its task layouts (cut at the run's target)."""
         ...
 
     def assignment(self, run_id: str) -> Assignment:

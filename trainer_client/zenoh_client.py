@@ -6,7 +6,14 @@ from typing import TypeVar
 import zenoh
 from pydantic import BaseModel
 
-from schemas import Assignment, EpochSummary, EvaluationAck, EvaluationSummary, RunPublic
+from schemas import (
+    Assignment,
+    CurriculumSpec,
+    EpochSummary,
+    EvaluationAck,
+    EvaluationSummary,
+    RunPublic,
+)
 from schemas.zenoh import DEFAULT_PREFIX, run_key, session_config
 from trainer_client.retry import RetryPolicy, with_retries
 from trainer_client.teacher import TeacherError
@@ -59,6 +66,9 @@ class ZenohTeacher:
 
     def run(self, run_id: str) -> RunPublic:
         return self._query(run_id, "info", RunPublic)
+
+    def curriculum(self, run_id: str) -> CurriculumSpec:
+        return self._query(run_id, "curriculum", CurriculumSpec)
 
     def assignment(self, run_id: str) -> Assignment:
         return self._query(run_id, "assignment", Assignment)

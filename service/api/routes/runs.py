@@ -8,6 +8,7 @@ from pydantic import Field
 
 from schemas import (
     Assignment,
+    CurriculumSpec,
     EpochSummary,
     EvaluationAck,
     EvaluationSummary,
@@ -66,6 +67,11 @@ async def list_runs(
 @router.get("/{run_id}")
 async def get_run(teacher: TeacherDep, run_id: str) -> RunPublic:
     return await run_in_threadpool(teacher.get_run, run_id)
+
+
+@router.get("/{run_id}/curriculum")
+async def run_curriculum(teacher: TeacherDep, run_id: str) -> CurriculumSpec:
+    return await run_in_threadpool(teacher.run_curriculum, run_id)
 
 
 @router.patch("/{run_id}", dependencies=[Authorized])
