@@ -5,7 +5,9 @@ from typing import Any, Literal
 
 from schemas._base import SCHEMA_VERSION, WireModel
 
-EventKind = Literal["created", "status", "task", "policy", "epoch", "evaluation", "deleted"]
+EventKind = Literal[
+    "created", "status", "task", "policy", "epoch", "evaluation", "deleted", "lease"
+]
 
 
 class RunEvent(WireModel):

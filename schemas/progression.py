@@ -39,9 +39,9 @@ class EvaluationPoint(WireModel):
 
 
 class Transition(WireModel):
-    """A change in the run's history: task, status or policy."""
+    """A change in the run's history: task, status, policy or lease holder."""
 
-    kind: str = Field(description="'task', 'status' or 'policy'.")
+    kind: str = Field(description="'task', 'status', 'policy' or 'lease'.")
     epoch: int = Field(description="The next epoch when it happened.")
     before: str
     after: str

@@ -74,6 +74,10 @@ class RunPublic(WireModel):
     created_at: datetime
     updated_at: datetime
     last_report_at: datetime | None
+    holder: str | None = Field(default=None, description="Worker holding the run's lease.")
+    lease_expires_at: datetime | None = None
+    heartbeat_at: datetime | None = None
+    checkpoint_uri: str | None = Field(default=None, description="Last holder's checkpoint.")
 
 
 class RunsPublic(WireModel):

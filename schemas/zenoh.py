@@ -7,11 +7,15 @@ Keys (prefix `safestep` by default):
 - `{prefix}/run/{run_id}/assignment`  query, no payload -> `Assignment`
 - `{prefix}/run/{run_id}/info`        query, no payload -> `RunPublic`
 - `{prefix}/run/{run_id}/curriculum`  query, no payload -> `CurriculumSpec` (the run's own)
+- `{prefix}/run/{run_id}/heartbeat`   query, payload `Heartbeat` -> `LeaseGrant`
+- `{prefix}/run/{run_id}/release`     query, payload `Heartbeat` -> `RunPublic`
+- `{prefix}/workers/claim`            query, payload `ClaimRequest` -> `ClaimReply`
 - `{prefix}/run/{run_id}/events`      publications of `RunEvent` (subscribe to
   `{prefix}/run/*/events` for all runs)
 
 Errors come back as `reply_err` with an `ErrorReply` JSON payload. With an API token set
-at the teacher, `report` and `evaluation` queries carry the token as their attachment.
+at the teacher, mutating queries (report, evaluation, heartbeat, release, claim) carry the
+token as their attachment.
 """
 
 import json
@@ -21,11 +25,16 @@ if TYPE_CHECKING:
     import zenoh
 
 DEFAULT_PREFIX = "safestep"
-QUERY_OPS = ("report", "evaluation", "assignment", "info", "curriculum")
+QUERY_OPS = ("report", "evaluation", "assignment", "info", "curriculum", "heartbeat", "release")
+"""The per-run query operations (the last chunk of a run key)."""
 
 
 def run_key(run_id: str, op: str, prefix: str = DEFAULT_PREFIX) -> str:
     return f"{prefix}/run/{run_id}/{op}"
+
+
+def claim_key(prefix: str = DEFAULT_PREFIX) -> str:
+    return f"{prefix}/workers/claim"
 
 
 def events_key(run_id: str = "*", prefix: str = DEFAULT_PREFIX) -> str:

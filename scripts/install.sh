@@ -22,7 +22,8 @@ PIP="$VENV/bin/python -m pip --disable-pip-version-check -q"
 $PIP install --upgrade pip
 $PIP install torch==2.13.0
 $PIP install -r requirements/lock.txt
-$PIP install --no-deps safety-gymnasium==1.0.0 gymnasium-robotics==1.2.2 omnisafe==0.5.0
+# moviepy pins pillow<12 but works with the locked pillow; omnisafe imports it via gymnasium.
+$PIP install --no-deps safety-gymnasium==1.0.0 gymnasium-robotics==1.2.2 omnisafe==0.5.0 moviepy==2.2.1
 $PIP install --no-deps -e .
 echo "$HASH" > "$STAMP"
 echo "safestep: installed ($("$VENV/bin/python" -c 'import torch, zenoh, fastapi; print("torch", torch.__version__)'))"

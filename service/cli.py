@@ -21,13 +21,15 @@ from rich.table import Table
 from schemas import WIRE_MODELS, PolicySpec, Progression, RunCreate, RunPublic, RunsPublic
 from schemas.policy import POLICY_KINDS
 from service.errors import describe_validation_error
-from trainer_client.cli import train
+from service.experiments.cli import experiment_app
+from trainer_client.cli import train, worker
 
 app = typer.Typer(help="safestep: a curriculum teacher for safe reinforcement learning.")
 runs_app = typer.Typer(help="Create, inspect, start and stop runs.")
 schema_app = typer.Typer(help="The wire format as JSON Schema.")
 app.add_typer(runs_app, name="runs")
 app.add_typer(schema_app, name="schema")
+app.add_typer(experiment_app, name="experiment")
 console = Console()
 
 TeacherOpt = Annotated[
@@ -383,6 +385,7 @@ def schema_export(
 
 
 app.command()(train)
+app.command()(worker)
 
 if __name__ == "__main__":
     app()

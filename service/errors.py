@@ -73,6 +73,13 @@ class EpochOutOfOrder(SafestepError):
     code = "epoch_out_of_order"
 
 
+class LeaseLost(SafestepError):
+    """The run's lease is held by another worker (this one was presumed dead)."""
+
+    status = 409
+    code = "lease_lost"
+
+
 class StaleSummary(SafestepError):
     """A summary for an already recorded epoch whose content differs from the stored one."""
 

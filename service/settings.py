@@ -29,6 +29,9 @@ class Settings(BaseSettings):
     curricula_dir: Path | None = Field(default=None, description="Extra curriculum files.")
     max_body_bytes: int = Field(default=4 * 1024 * 1024, ge=1024)
     zenoh_workers: int = Field(default=1, ge=1, le=64)
+    lease_seconds: float = Field(
+        default=60.0, gt=0, le=86_400, description="A worker silent this long loses its run."
+    )
 
     def non_loopback_binds(self) -> list[str]:
         """Addresses this teacher would listen on that are reachable from other hosts."""

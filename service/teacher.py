@@ -9,7 +9,7 @@ import logging
 import secrets
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from datetime import UTC, datetime
+from datetime import UTC, datetime, timedelta
 from typing import Any
 
 from pydantic import TypeAdapter
@@ -34,10 +34,12 @@ from schemas import (
     Transition,
 )
 from schemas._base import SCHEMA_VERSION
+from schemas.lease import ClaimReply, ClaimRequest, Heartbeat, LeaseGrant, WorkerPublic
 from service.errors import (
     EpochOutOfOrder,
     InvalidInput,
     InvalidRunState,
+    LeaseLost,
     RunNotFound,
     StaleSummary,
     UnknownCurriculum,
@@ -61,6 +63,9 @@ EventListener = Callable[[RunEvent], None]
 
 _policy_spec = TypeAdapter(PolicySpec)
 
+DEFAULT_ALGO = "PPOLag"
+"""The algorithm of a run without an `algo` label (the trainer's default too)."""
+
 # Which status changes a user may ask for.
 _STARTABLE = {RunStatus.CREATED, RunStatus.STOPPED}
 _STOPPABLE = {RunStatus.CREATED, RunStatus.RUNNING}
@@ -72,6 +77,10 @@ def _now() -> datetime:
     return datetime.now(UTC)
 
 
+def _without_worker(summary: dict[str, Any]) -> dict[str, Any]:
+    return {key: value for key, value in summary.items() if key != "worker"}
+
+
 def check_same_run(addressed: str, reported: str) -> None:
     """A summary must be sent to the run it is about (the path or key names the run)."""
     if addressed != reported:
@@ -81,9 +90,15 @@ def check_same_run(addressed: str, reported: str) -> None:
 class TeacherService:
     """Runs, their curriculum policies and their metrics, on top of a `Storage`."""
 
-    def __init__(self, storage: Storage, curricula: dict[str, CurriculumSpec]) -> None:
+    def __init__(
+        self,
+        storage: Storage,
+        curricula: dict[str, CurriculumSpec],
+        lease_seconds: float = 60.0,
+    ) -> None:
         self.storage = storage
         self.curricula = curricula
+        self.lease = timedelta(seconds=lease_seconds)
         self._listeners: list[EventListener] = []
 
     # -- events ----------------------------------------------------------------------
@@ -222,6 +237,8 @@ class TeacherService:
             before = run.status
             now = _now()
             run.status, run.status_reason, run.updated_at = status, reason, now
+            if status != RunStatus.RUNNING:
+                run.holder = run.lease_expires_at = None  # back to nobody; claimable on start
             tx.add_transition(
                 TransitionRecord(run_id, "status", run.next_epoch, before, status, reason, now)
             )
@@ -266,6 +283,117 @@ class TeacherService:
         self._publish("policy", run, policy=spec.model_dump(mode="json"), task_id=run.current_task)
         return self._public(run)
 
+    # -- worker leases ---------------------------------------------------------------
+
+    def claim_run(self, request: ClaimRequest) -> ClaimReply:
+        """Give the oldest started run nobody (alive) holds to `request.worker`."""
+        now = _now()
+        for candidate in self.storage.list_runs(RunStatus.RUNNING):
+            if not self._claimable(candidate, request, now):
+                continue
+            with self._transaction(candidate.id) as tx:
+                run = tx.run
+                if not self._claimable(run, request, now):
+                    continue  # another worker was faster
+                before = run.holder
+                reason = "claimed" if before is None else f"lease of {before} expired"
+                run.holder, run.lease_expires_at, run.heartbeat_at = (
+                    request.worker,
+                    now + self.lease,
+                    now,
+                )
+                tx.add_transition(
+                    TransitionRecord(
+                        run.id, "lease", run.next_epoch, before or "", request.worker, reason, now
+                    )
+                )
+                tx.save_run()
+            self._publish("lease", run, worker=request.worker, before=before, reason=reason)
+            return ClaimReply(grant=self._grant(run))
+        return ClaimReply(grant=None)
+
+    def heartbeat(self, beat: Heartbeat) -> LeaseGrant:
+        """Renew the holder's lease (and note where its checkpoint lives)."""
+        with self._transaction(beat.run_id) as tx:
+            run = tx.run
+            if run.holder != beat.worker:
+                raise LeaseLost(self._lease_lost_detail(run, beat.worker))
+            now = _now()
+            run.lease_expires_at, run.heartbeat_at = now + self.lease, now
+            if beat.checkpoint_uri is not None:
+                run.checkpoint_uri = beat.checkpoint_uri
+            tx.save_run()
+        return self._grant(run)
+
+    def release_run(self, beat: Heartbeat) -> RunPublic:
+        """The holder gives the run back (it stops, or shuts down cleanly)."""
+        with self._transaction(beat.run_id) as tx:
+            run = tx.run
+            if run.holder == beat.worker:
+                run.holder = run.lease_expires_at = None
+                if beat.checkpoint_uri is not None:
+                    run.checkpoint_uri = beat.checkpoint_uri
+                tx.add_transition(
+                    TransitionRecord(
+                        run.id, "lease", run.next_epoch, beat.worker, "", "released", _now()
+                    )
+                )
+                tx.save_run()
+        return self._public(run)
+
+    def workers(self) -> list[WorkerPublic]:
+        """Every worker holding a run, with its last heartbeat."""
+        now = _now()
+        held: dict[str, list[RunRecord]] = {}
+        for run in self.storage.list_runs():
+            if run.holder is not None:
+                held.setdefault(run.holder, []).append(run)
+        return [
+            WorkerPublic(
+                worker=worker,
+                runs=[run.id for run in runs],
+                last_heartbeat=max((r.heartbeat_at for r in runs if r.heartbeat_at), default=None),
+                alive=any(
+                    r.lease_expires_at is not None and r.lease_expires_at > now for r in runs
+                ),
+            )
+            for worker, runs in sorted(held.items())
+        ]
+
+    @staticmethod
+    def _claimable(run: RunRecord, request: ClaimRequest, now: datetime) -> bool:
+        if run.status != RunStatus.RUNNING:
+            return False
+        free = (
+            run.holder is None
+            or run.holder == request.worker
+            or run.lease_expires_at is None
+            or run.lease_expires_at <= now
+        )
+        algo = run.spec["labels"].get("algo", DEFAULT_ALGO)
+        return free and (request.algos is None or algo in request.algos)
+
+    @staticmethod
+    def _check_holder(run: RunRecord, worker: str | None) -> None:
+        """A leased run takes reports from its holder only: a late one is refused, not counted."""
+        if run.holder is not None and worker != run.holder:
+            raise LeaseLost(TeacherService._lease_lost_detail(run, worker))
+
+    @staticmethod
+    def _lease_lost_detail(run: RunRecord, worker: str | None) -> str:
+        holder = f"held by {run.holder}" if run.holder else f"not held ({run.status})"
+        return f"run {run.id} is {holder}, not by {worker}: this worker's lease was lost"
+
+    def _grant(self, run: RunRecord) -> LeaseGrant:
+        assert run.holder is not None and run.lease_expires_at is not None
+        return LeaseGrant(
+            run=self._public(run),
+            worker=run.holder,
+            expires_at=run.lease_expires_at,
+            lease_seconds=self.lease.total_seconds(),
+            checkpoint_uri=run.checkpoint_uri,
+        )
+
     # -- reporting -------------------------------------------------------------------
 
     def record_epoch(self, summary: EpochSummary) -> Assignment:
@@ -273,6 +401,7 @@ class TeacherService:
         with self._transaction(summary.run_id) as tx:
             run = tx.run
             self._check_task(run, summary.task_id)
+            self._check_holder(run, summary.worker)
             if summary.epoch < run.next_epoch:
                 return self._duplicate_epoch(tx.epoch(summary.epoch), summary)
             if summary.epoch > run.next_epoch:
@@ -334,6 +463,11 @@ class TeacherService:
                         now,
                     )
                 )
+            if run.holder is not None:  # the report is the holder's heartbeat
+                if run.status == RunStatus.RUNNING:
+                    run.lease_expires_at, run.heartbeat_at = now + self.lease, now
+                else:
+                    run.holder = run.lease_expires_at = None
             run.policy_state = decision.state.model_dump(mode="json")
             run.metrics_state = metrics.to_json()
             run.current_task = next_task
@@ -386,7 +520,8 @@ class TeacherService:
     def _duplicate_epoch(stored: EpochRecord | None, summary: EpochSummary) -> Assignment:
         if stored is None:  # cannot happen while history is append-only
             raise RuntimeError(f"epoch {summary.epoch} of run {summary.run_id} is missing")
-        if stored.summary != summary.model_dump(mode="json"):
+        # the same epoch re-sent by the worker that took the run over is the same data
+        if _without_worker(stored.summary) != _without_worker(summary.model_dump(mode="json")):
             raise StaleSummary(
                 f"epoch {summary.epoch} of run {summary.run_id} was already recorded with "
                 "different content"
@@ -593,4 +728,8 @@ class TeacherService:
             created_at=run.created_at,
             updated_at=run.updated_at,
             last_report_at=run.last_report_at,
+            holder=run.holder,
+            lease_expires_at=run.lease_expires_at,
+            heartbeat_at=run.heartbeat_at,
+            checkpoint_uri=run.checkpoint_uri,
         )

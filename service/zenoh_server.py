@@ -18,7 +18,8 @@ import zenoh
 from pydantic import BaseModel, ValidationError
 
 from schemas import EpochSummary, ErrorReply, EvaluationSummary, RunEvent
-from schemas.zenoh import QUERY_OPS, events_key, session_config
+from schemas.lease import ClaimRequest, Heartbeat
+from schemas.zenoh import QUERY_OPS, claim_key, events_key, session_config
 from service.errors import (
     InvalidInput,
     PayloadTooLarge,
@@ -26,6 +27,7 @@ from service.errors import (
     Unauthorized,
     describe_validation_error,
 )
+from service.observability import observed_query
 from service.settings import Settings
 from service.teacher import TeacherService, check_same_run
 
@@ -40,7 +42,7 @@ class ZenohServer:
         self.settings = settings
         self.prefix = settings.key_prefix
         self._session: zenoh.Session | None = None
-        self._queryable: Any = None
+        self._queryables: list[Any] = []
         self._workers: list[threading.Thread] = []
         self._queries: queue.SimpleQueue[zenoh.Query | None] = queue.SimpleQueue()
         self._ops: dict[str, tuple[type[BaseModel] | None, Callable[..., BaseModel], bool]] = {
@@ -49,17 +51,21 @@ class ZenohServer:
             "assignment": (None, teacher.current_assignment, False),
             "info": (None, teacher.get_run, False),
             "curriculum": (None, teacher.run_curriculum, False),
+            "heartbeat": (Heartbeat, teacher.heartbeat, True),
+            "release": (Heartbeat, teacher.release_run, True),
+            "claim": (ClaimRequest, teacher.claim_run, True),  # at {prefix}/workers/claim
         }
-        assert set(self._ops) == set(QUERY_OPS)
+        assert set(self._ops) == {*QUERY_OPS, "claim"}
 
     def open(self) -> None:
         config = session_config(
             self.settings.zenoh_mode, self.settings.zenoh_listen, self.settings.zenoh_connect
         )
         self._session = zenoh.open(config)
-        self._queryable = self._session.declare_queryable(
-            f"{self.prefix}/run/*/*", self._queries.put
-        )
+        self._queryables = [
+            self._session.declare_queryable(key, self._queries.put)
+            for key in (f"{self.prefix}/run/*/*", claim_key(self.prefix))
+        ]
         for index in range(self.settings.zenoh_workers):
             worker = threading.Thread(target=self._serve, name=f"zenoh-query-{index}", daemon=True)
             worker.start()
@@ -74,7 +80,8 @@ class ZenohServer:
         if self._session is None:
             return
         self.teacher.unsubscribe(self._publish_event)
-        self._queryable.undeclare()
+        for queryable in self._queryables:
+            queryable.undeclare()
         for _ in self._workers:
             self._queries.put(None)
         for worker in self._workers:
@@ -87,16 +94,19 @@ class ZenohServer:
 
     def _serve(self) -> None:
         while (query := self._queries.get()) is not None:
-            with query:
+            with query, observed_query(query) as answering:  # metrics see the reply
                 try:
-                    self._answer(query)
+                    self._answer(answering)
                 except Exception:
                     log.exception("zenoh query %s failed", query.key_expr)
-                    self._reply_error(query, 500, "internal", "internal error, see teacher log")
+                    self._reply_error(answering, 500, "internal", "internal error, see teacher log")
 
     def _answer(self, query: zenoh.Query) -> None:
-        parts = str(query.key_expr).split("/")
-        run_id, op = parts[-2], parts[-1]
+        key = str(query.key_expr)
+        if key == claim_key(self.prefix):
+            run_id, op = None, "claim"
+        else:
+            run_id, op = key.split("/")[-2:]
         try:
             if op not in self._ops:
                 raise InvalidInput(f"unknown operation {op!r} (known: {', '.join(QUERY_OPS)})")
@@ -107,7 +117,8 @@ class ZenohServer:
                 result = handler(run_id)
             else:
                 request = model.model_validate_json(self._payload(query))
-                check_same_run(run_id, request.run_id)  # type: ignore[attr-defined]
+                if run_id is not None:
+                    check_same_run(run_id, request.run_id)  # type: ignore[attr-defined]
                 result = handler(request)
         except ValidationError as exc:
             self._reply_error(

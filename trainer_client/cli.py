@@ -110,3 +110,62 @@ def train(
     finally:
         client.close()
     console.print(f"run {run}: {last.status} ({last.reason})")
+
+
+def worker(
+    teacher: Annotated[
+        str, typer.Option(help="tcp/HOST:7447 (zenoh) or http://HOST:8000 (rest).")
+    ] = "tcp/127.0.0.1:7447",
+    transport: Annotated[str, typer.Option(help="zenoh (woken by run events) or rest.")] = "zenoh",
+    algos: Annotated[
+        str | None, typer.Option(help="Comma-separated algo labels this worker trains.")
+    ] = None,
+    slots: Annotated[int, typer.Option(min=1, help="Runs trained at once (a process each).")] = 1,
+    checkpoints: Annotated[
+        Path, typer.Option(help="Checkpoint root (shared between workers for takeovers).")
+    ] = Path("runs"),
+    name: Annotated[str | None, typer.Option(help="Worker name (default host-pid).")] = None,
+    token: Annotated[str | None, typer.Option(envvar="SAFESTEP_API_TOKEN", help="Token.")] = None,
+    idle_poll: Annotated[float, typer.Option(help="Seconds between backlog queries.")] = 5.0,
+    restarts: Annotated[int, typer.Option(help="Restarts of a crashed slot.")] = 10,
+    scripted: Annotated[
+        float | None, typer.Option(hidden=True, help="Scripted learner, seconds per epoch.")
+    ] = None,
+    slot_index: Annotated[int | None, typer.Option(hidden=True)] = None,
+) -> None:
+    """Claim started runs at the teacher and train them (each slot its own process)."""
+    from trainer_client import worker as pool
+    from trainer_client.connect import connect_teacher
+
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s")
+    name = name or f"{os.uname().nodename}-{os.getpid()}"
+    if slot_index is None:
+        argv = [
+            "--teacher",
+            teacher,
+            "--transport",
+            transport,
+            "--checkpoints",
+            str(checkpoints),
+            "--name",
+            name,
+            "--idle-poll",
+            str(idle_poll),
+        ]
+        argv += ["--algos", algos] if algos else []
+        argv += ["--scripted", str(scripted)] if scripted is not None else []
+        console.print(f"worker {name}: {slots} slot(s) on {teacher}")
+        pool.supervise_slots(lambda i: pool.slot_argv(argv, i), slots, restarts)
+        return
+    make_learner = (
+        pool.scripted_learner(scripted) if scripted is not None else pool.omnisafe_learner
+    )
+    with connect_teacher(transport, teacher, token) as client:
+        pool.run_slot(
+            client,
+            f"{name}/{slot_index}",
+            checkpoints,
+            make_learner,
+            algos.split(",") if algos else None,
+            idle_poll,
+        )

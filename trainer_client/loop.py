@@ -7,6 +7,7 @@ the loop carries on from the teacher's answer. No epoch is lost or counted twice
 """
 
 import logging
+import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Protocol
@@ -60,12 +61,19 @@ def train_run(
     worker: str | None = None,
     on_epoch: EpochCallback | None = None,
     max_epochs: int | None = None,
+    interrupt: threading.Event | None = None,
 ) -> Assignment:
-    """Train `run_id` until the teacher says stop (or `max_epochs` more epochs); last answer."""
+    """Train `run_id` until the teacher says stop; the last answer.
+
+    Also returns early after `max_epochs` epochs, or at the first epoch end after
+    `interrupt` is set (a worker shutting down cleanly).
+    """
     run = teacher.run(run_id)
-    assignment = _resume(teacher, run, learner, checkpoint_dir)
+    assignment = _resume(teacher, run, learner, checkpoint_dir, worker)
     trained = 0
     while not assignment.stop and (max_epochs is None or trained < max_epochs):
+        if interrupt is not None and interrupt.is_set():
+            break
         if assignment.evaluate:
             _evaluate(teacher, run, learner, assignment.epoch - 1)
         if learner.current_task != assignment.task_id:
@@ -93,7 +101,11 @@ def train_run(
 
 
 def _resume(
-    teacher: Teacher, run: RunPublic, learner: Learner, checkpoint_dir: Path | None
+    teacher: Teacher,
+    run: RunPublic,
+    learner: Learner,
+    checkpoint_dir: Path | None,
+    worker: str | None,
 ) -> Assignment:
     """Reload the checkpoint (if any), re-send its pending summary, return what to do next."""
     assignment = teacher.assignment(run.id)
@@ -106,7 +118,8 @@ def _resume(
                 assignment.epoch,
             )
         return assignment
-    pending = EpochSummary.model_validate(extra["pending"])
+    # re-sent as this worker's: after a takeover the checkpoint was written by another
+    pending = EpochSummary.model_validate(extra["pending"]).model_copy(update={"worker": worker})
     if pending.epoch == assignment.epoch:  # trained and saved, but the report never landed
         log.info("re-sending epoch %d of run %s from the checkpoint", pending.epoch, run.id)
         return teacher.report(pending)

@@ -13,6 +13,7 @@ from schemas import (
     EvaluationSummary,
     RunPublic,
 )
+from schemas.lease import ClaimReply, ClaimRequest, Heartbeat, LeaseGrant
 from trainer_client.retry import RetryPolicy, with_retries
 from trainer_client.teacher import TeacherError
 
@@ -69,6 +70,15 @@ class RestTeacher:
 
     def evaluate(self, summary: EvaluationSummary) -> EvaluationAck:
         return self._call("POST", f"/runs/{summary.run_id}/evaluations", EvaluationAck, summary)
+
+    def claim(self, request: ClaimRequest) -> ClaimReply:
+        return self._call("POST", "/workers/claim", ClaimReply, request)
+
+    def heartbeat(self, beat: Heartbeat) -> LeaseGrant:
+        return self._call("POST", f"/runs/{beat.run_id}/heartbeat", LeaseGrant, beat)
+
+    def release(self, beat: Heartbeat) -> RunPublic:
+        return self._call("POST", f"/runs/{beat.run_id}/release", RunPublic, beat)
 
     def __enter__(self) -> "RestTeacher":
         return self

@@ -15,6 +15,7 @@ from schemas import (
     EvaluationSummary,
     RunPublic,
 )
+from schemas.lease import ClaimReply, ClaimRequest, Heartbeat, LeaseGrant
 
 
 class TeacherError(Exception):
@@ -52,6 +53,18 @@ class Teacher(Protocol):
 
     def evaluate(self, summary: EvaluationSummary) -> EvaluationAck:
         """Record an evaluation on the target task."""
+        ...
+
+    def claim(self, request: ClaimRequest) -> ClaimReply:
+        """A started run nobody holds, leased to `request.worker` (or no grant)."""
+        ...
+
+    def heartbeat(self, beat: Heartbeat) -> LeaseGrant:
+        """Renew the lease; raises TeacherError 409 lease_lost when it is gone."""
+        ...
+
+    def release(self, beat: Heartbeat) -> RunPublic:
+        """Give the run back."""
         ...
 
     def close(self) -> None:

@@ -1,7 +1,8 @@
 """The Zenoh `Teacher`: queries on the teacher's key expressions (see `schemas.zenoh`)."""
 
 import json
-from typing import TypeVar
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 import zenoh
 from pydantic import BaseModel
@@ -12,9 +13,11 @@ from schemas import (
     EpochSummary,
     EvaluationAck,
     EvaluationSummary,
+    RunEvent,
     RunPublic,
 )
-from schemas.zenoh import DEFAULT_PREFIX, run_key, session_config
+from schemas.lease import ClaimReply, ClaimRequest, Heartbeat, LeaseGrant
+from schemas.zenoh import DEFAULT_PREFIX, claim_key, events_key, run_key, session_config
 from trainer_client.retry import RetryPolicy, with_retries
 from trainer_client.teacher import TeacherError
 
@@ -45,7 +48,9 @@ class ZenohTeacher:
         self._timeout = timeout
 
     def _query(self, run_id: str, op: str, model: type[M], body: BaseModel | None = None) -> M:
-        key = run_key(run_id, op, self._prefix)
+        return self._get(run_key(run_id, op, self._prefix), model, body)
+
+    def _get(self, key: str, model: type[M], body: BaseModel | None = None) -> M:
         payload = body.model_dump_json() if body is not None else None
 
         def attempt() -> zenoh.Reply:
@@ -78,6 +83,23 @@ class ZenohTeacher:
 
     def evaluate(self, summary: EvaluationSummary) -> EvaluationAck:
         return self._query(summary.run_id, "evaluation", EvaluationAck, summary)
+
+    def subscribe(self, on_event: Callable[[RunEvent], None], run_id: str = "*") -> Any:
+        """Call `on_event` for every run event (keep it short: it runs on Zenoh's thread)."""
+
+        def deliver(sample: zenoh.Sample) -> None:
+            on_event(RunEvent.model_validate_json(sample.payload.to_bytes()))
+
+        return self._session.declare_subscriber(events_key(run_id, self._prefix), deliver)
+
+    def claim(self, request: ClaimRequest) -> ClaimReply:
+        return self._get(claim_key(self._prefix), ClaimReply, request)
+
+    def heartbeat(self, beat: Heartbeat) -> LeaseGrant:
+        return self._query(beat.run_id, "heartbeat", LeaseGrant, beat)
+
+    def release(self, beat: Heartbeat) -> RunPublic:
+        return self._query(beat.run_id, "release", RunPublic, beat)
 
     def __enter__(self) -> "ZenohTeacher":
         return self

@@ -35,12 +35,11 @@ class CompiledStatement:
             for column in table.c
             if (processor := column.type.dialect_impl(dialect).bind_processor(dialect)) is not None
         }
-        self._result = {
-            column.name: processor
-            for column in table.c
-            if (processor := column.type.dialect_impl(dialect).result_processor(dialect, None))
-            is not None
-        }
+        self._dialect = dialect
+        self._types = {column.name: column.type.dialect_impl(dialect) for column in table.c}
+        # Result converters depend on the driver's type code of each result column (psycopg
+        # reports OIDs, sqlite3 None), so they are built from the first cursor description.
+        self._result: dict[str, Any] | None = None
 
     def params(self, values: dict[str, Any]) -> Sequence[Any] | dict[str, Any]:
         converted = {
@@ -60,6 +59,16 @@ class CompiledStatement:
         if row is None:
             return None
         names = [column[0] for column in cursor.description]
+        if self._result is None:
+            self._result = {
+                column[0]: processor
+                for column in cursor.description
+                if column[0] in self._types
+                and (
+                    processor := self._types[column[0]].result_processor(self._dialect, column[1])
+                )
+                is not None
+            }
         return {
             name: (processor(value) if (processor := self._result.get(name)) else value)
             for name, value in zip(names, row, strict=True)

@@ -36,6 +36,10 @@ class RunRecord:
     created_at: datetime
     updated_at: datetime
     last_report_at: datetime | None = None
+    holder: str | None = None
+    lease_expires_at: datetime | None = None
+    heartbeat_at: datetime | None = None
+    checkpoint_uri: str | None = None
 
 
 @dataclass

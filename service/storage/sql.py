@@ -46,7 +46,7 @@ from service.storage.base import (
     TransitionRecord,
 )
 
-SCHEMA_REVISION = 1
+SCHEMA_REVISION = 2  # 2: worker leases
 
 metadata = MetaData()
 
@@ -67,6 +67,10 @@ runs = Table(
     Column("created_at", DateTime(timezone=True), nullable=False),
     Column("updated_at", DateTime(timezone=True), nullable=False),
     Column("last_report_at", DateTime(timezone=True)),
+    Column("holder", String(200)),
+    Column("lease_expires_at", DateTime(timezone=True)),
+    Column("heartbeat_at", DateTime(timezone=True)),
+    Column("checkpoint_uri", Text),
 )
 
 _run_fk = ForeignKey("runs.id", ondelete="CASCADE")
@@ -132,7 +136,7 @@ def _mapping(row: Any) -> dict[str, Any]:
 
 def _run(row: Any) -> RunRecord:
     data = _mapping(row)
-    for key in ("created_at", "updated_at", "last_report_at"):
+    for key in ("created_at", "updated_at", "last_report_at", "lease_expires_at", "heartbeat_at"):
         data[key] = _utc(data[key])
     return RunRecord(**data)
 
@@ -173,6 +177,10 @@ _RUN_STATE_COLUMNS = (
     "last_trained_task",
     "updated_at",
     "last_report_at",
+    "holder",
+    "lease_expires_at",
+    "heartbeat_at",
+    "checkpoint_uri",
 )
 _by_run = runs.c.id == bindparam("run_id")
 

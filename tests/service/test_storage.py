@@ -1,4 +1,4 @@
-"""The storage contract on a real SQLite file."""
+"""The storage contract on a real SQLite file and a real PostgreSQL server."""
 
 import sqlite3
 import threading
@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from service.storage import EpochRecord, RunRecord, SqlStorage, TransitionRecord
+from tests.ops.postgres import postgres_server, postgres_url  # noqa: F401 (fixtures)
 
 
 def make_run(run_id: str = "r1") -> RunRecord:
@@ -33,15 +34,25 @@ def created(run: RunRecord) -> TransitionRecord:
     return TransitionRecord(run.id, "status", 0, "", "created", "created", run.created_at)
 
 
+@pytest.fixture(params=["sqlite", "postgresql"])
+def database_url(request: pytest.FixtureRequest, tmp_path: Path) -> str:
+    """Every contract test runs on both backends."""
+    if request.param == "sqlite":
+        return f"sqlite:///{tmp_path / 'state.db'}"
+    return request.getfixturevalue("postgres_url")
+
+
 @pytest.fixture
-def storage(tmp_path: Path) -> SqlStorage:
-    store = SqlStorage(f"sqlite:///{tmp_path / 'state.db'}")
+def storage(database_url: str) -> SqlStorage:
+    store = SqlStorage(database_url)
     yield store
     store.close()
 
 
-def test_sqlite_runs_in_wal_mode(storage: SqlStorage, tmp_path: Path) -> None:
+def test_sqlite_runs_in_wal_mode(tmp_path: Path) -> None:
+    storage = SqlStorage(f"sqlite:///{tmp_path / 'state.db'}")
     storage.create_run(make_run(), created(make_run()))
+    storage.close()
     with sqlite3.connect(tmp_path / "state.db") as conn:
         assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
 
@@ -85,10 +96,9 @@ def test_transaction_on_missing_run_yields_none(storage: SqlStorage) -> None:
         assert tx is None
 
 
-def test_concurrent_writers_lose_no_update(tmp_path: Path) -> None:
+def test_concurrent_writers_lose_no_update(database_url: str) -> None:
     """Two storages (as two processes would) and many threads increment one counter."""
-    url = f"sqlite:///{tmp_path / 'shared.db'}"
-    stores = [SqlStorage(url), SqlStorage(url)]
+    stores = [SqlStorage(database_url), SqlStorage(database_url)]
     stores[0].create_run(make_run(), created(make_run()))
 
     def bump(store: SqlStorage) -> None:

@@ -1,5 +1,6 @@
 """The application core on a real SQLite file: lifecycle, reporting rules, restart."""
 
+import time
 from pathlib import Path
 
 import pytest
@@ -16,10 +17,12 @@ from schemas import (
     StaticPolicySpec,
     TaskSpec,
 )
+from schemas.lease import ClaimRequest, Heartbeat
 from service.errors import (
     EpochOutOfOrder,
     InvalidInput,
     InvalidRunState,
+    LeaseLost,
     RunNotFound,
     StaleSummary,
     UnknownCurriculum,
@@ -219,3 +222,34 @@ def test_events_follow_commits(teacher: TeacherService) -> None:
         teacher.record_epoch(good_epoch(run_id, 5, 0))
     assert [e.kind for e in events] == ["created", "status", "epoch", "task"]
     assert events[-1].data["task_id"] == 1
+
+
+def test_leases_give_each_run_one_holder(tmp_path: Path) -> None:
+    teacher = TeacherService(
+        SqlStorage(f"sqlite:///{tmp_path / 'l.db'}"), {"seven": SEVEN}, lease_seconds=0.3
+    )
+    first, second = started(teacher), started(teacher, labels={"algo": "CUP"})
+    grant = teacher.claim_run(ClaimRequest(worker="w1")).grant
+    assert grant.run.id == first and grant.worker == "w1" and grant.checkpoint_uri is None
+    assert teacher.claim_run(ClaimRequest(worker="w2", algos=["PPOLag"])).grant is None
+    assert teacher.claim_run(ClaimRequest(worker="w2", algos=["CUP"])).grant.run.id == second
+    assert teacher.claim_run(ClaimRequest(worker="w3")).grant is None
+    teacher.heartbeat(Heartbeat(run_id=first, worker="w1", checkpoint_uri="/ckpt/a"))
+    with pytest.raises(LeaseLost):
+        teacher.heartbeat(Heartbeat(run_id=first, worker="w3"))
+    with pytest.raises(LeaseLost, match="held by w1"):
+        teacher.record_epoch(good_epoch(first, 0, 0).model_copy(update={"worker": "w3"}))
+    teacher.record_epoch(good_epoch(first, 0, 0).model_copy(update={"worker": "w1"}))
+    assert {w.worker: w.runs for w in teacher.workers()} == {"w1": [first], "w2": [second]}
+
+    time.sleep(0.35)  # w1 falls silent past its lease
+    takeover = teacher.claim_run(ClaimRequest(worker="w3")).grant
+    assert takeover.run.id == first and takeover.checkpoint_uri == "/ckpt/a"
+    with pytest.raises(LeaseLost):  # the late report of the presumed-dead worker
+        teacher.record_epoch(good_epoch(first, 1, 0).model_copy(update={"worker": "w1"}))
+    # the epoch w1 had already reported, re-sent by w3 from the checkpoint: same data
+    again = teacher.record_epoch(good_epoch(first, 0, 0).model_copy(update={"worker": "w3"}))
+    assert again.epoch == 1
+    teacher.stop_run(first)
+    assert teacher.get_run(first).holder is None
+    teacher.storage.close()

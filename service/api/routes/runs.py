@@ -21,6 +21,7 @@ from schemas import (
     RunUpdate,
 )
 from schemas._base import WireModel
+from schemas.lease import Heartbeat, LeaseGrant
 from service.api.deps import Authorized, TeacherDep
 from service.errors import InvalidInput
 from service.teacher import check_same_run
@@ -121,6 +122,18 @@ async def report_evaluation(
 ) -> EvaluationAck:
     check_same_run(run_id, summary.run_id)
     return await run_in_threadpool(teacher.record_evaluation, summary)
+
+
+@router.post("/{run_id}/heartbeat", dependencies=[Authorized])
+async def heartbeat(teacher: TeacherDep, run_id: str, beat: Heartbeat) -> LeaseGrant:
+    check_same_run(run_id, beat.run_id)
+    return await run_in_threadpool(teacher.heartbeat, beat)
+
+
+@router.post("/{run_id}/release", dependencies=[Authorized])
+async def release(teacher: TeacherDep, run_id: str, beat: Heartbeat) -> RunPublic:
+    check_same_run(run_id, beat.run_id)
+    return await run_in_threadpool(teacher.release_run, beat)
 
 
 @router.get("/{run_id}/assignment")
