@@ -549,19 +549,20 @@ class TeacherService:
             mean_return = sum(e.ret for e in summary.episodes) / count
             mean_cost = sum(e.cost for e in summary.episodes) / count
             stored = tx.evaluation(summary.epoch)
-            if stored is not None:
-                if stored.summary != summary.model_dump(mode="json"):
-                    raise StaleSummary(
-                        f"evaluation after epoch {summary.epoch} of run {run.id} was already "
-                        "recorded with different content"
-                    )
-                return EvaluationAck(
-                    run_id=run.id,
-                    epoch=summary.epoch,
-                    mean_return=mean_return,
-                    mean_cost=mean_cost,
-                    duplicate=True,
+            if stored is not None and stored.summary != summary.model_dump(mode="json"):
+                raise StaleSummary(
+                    f"evaluation after epoch {summary.epoch} of run {run.id} was already "
+                    "recorded with different content"
                 )
+            ack = EvaluationAck(
+                run_id=run.id,
+                epoch=summary.epoch,
+                mean_return=mean_return,
+                mean_cost=mean_cost,
+                duplicate=stored is not None,
+            )
+            if ack.duplicate:
+                return ack
             tx.add_evaluation(
                 EvaluationRecord(
                     run.id,
@@ -580,13 +581,7 @@ class TeacherService:
             mean_return=mean_return,
             mean_cost=mean_cost,
         )
-        return EvaluationAck(
-            run_id=run.id,
-            epoch=summary.epoch,
-            mean_return=mean_return,
-            mean_cost=mean_cost,
-            duplicate=False,
-        )
+        return ack
 
     def current_assignment(self, run_id: str) -> Assignment:
         """What a (re)starting trainer should train next."""

@@ -11,7 +11,7 @@ from contextlib import contextmanager
 from dataclasses import fields
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from sqlalchemy import (
     JSON,
@@ -45,6 +45,8 @@ from service.storage.base import (
     Storage,
     TransitionRecord,
 )
+
+R = TypeVar("R")
 
 SCHEMA_REVISION = 2  # 2: worker leases
 
@@ -134,30 +136,22 @@ def _mapping(row: Any) -> dict[str, Any]:
     return row if isinstance(row, dict) else dict(row._mapping)
 
 
-def _run(row: Any) -> RunRecord:
+_TIMES = (
+    "created_at",
+    "updated_at",
+    "last_report_at",
+    "lease_expires_at",
+    "heartbeat_at",
+    "recorded_at",
+    "at",
+)
+
+
+def _record(cls: type[R], row: Any) -> R:
+    """A record from a row: its fields only (no surrogate keys), every time back in UTC."""
     data = _mapping(row)
-    for key in ("created_at", "updated_at", "last_report_at", "lease_expires_at", "heartbeat_at"):
-        data[key] = _utc(data[key])
-    return RunRecord(**data)
-
-
-def _epoch(row: Any) -> EpochRecord:
-    data = _mapping(row)
-    data["recorded_at"] = _utc(data["recorded_at"])
-    return EpochRecord(**data)
-
-
-def _evaluation(row: Any) -> EvaluationRecord:
-    data = _mapping(row)
-    data["recorded_at"] = _utc(data["recorded_at"])
-    return EvaluationRecord(**data)
-
-
-def _transition(row: Any) -> TransitionRecord:
-    data = _mapping(row)
-    data.pop("id")
-    data["at"] = _utc(data["at"])
-    return TransitionRecord(**data)
+    names = {field.name for field in fields(cls)}  # type: ignore[arg-type]
+    return cls(**{k: _utc(v) if k in _TIMES else v for k, v in data.items() if k in names})
 
 
 def _values(record: object) -> dict[str, Any]:
@@ -234,12 +228,12 @@ class _SqlRunTransaction(RunTransaction):
 
     def epoch(self, epoch: int) -> EpochRecord | None:
         row = self._sql.epoch.fetch_one(self._cursor, {"run_id": self.run.id, "epoch": epoch})
-        return _epoch(row) if row else None
+        return _record(EpochRecord, row) if row else None
 
     def evaluation(self, epoch: int) -> EvaluationRecord | None:
         values = {"run_id": self.run.id, "epoch": epoch}
         row = self._sql.evaluation.fetch_one(self._cursor, values)
-        return _evaluation(row) if row else None
+        return _record(EvaluationRecord, row) if row else None
 
     def add_epoch(self, record: EpochRecord) -> None:
         self._sql.insert["epochs"].execute(self._cursor, _values(record))
@@ -342,14 +336,14 @@ class SqlStorage(Storage):
     def get_run(self, run_id: str) -> RunRecord | None:
         with self._reading() as conn:
             row = conn.execute(select(runs).where(runs.c.id == run_id)).first()
-        return _run(row) if row else None
+        return _record(RunRecord, row) if row else None
 
     def list_runs(self, status: str | None = None) -> list[RunRecord]:
         query = select(runs).order_by(runs.c.created_at, runs.c.id)
         if status is not None:
             query = query.where(runs.c.status == status)
         with self._reading() as conn:
-            return [_run(row) for row in conn.execute(query)]
+            return [_record(RunRecord, row) for row in conn.execute(query)]
 
     @contextmanager
     def transaction(self, run_id: str) -> Iterator[RunTransaction | None]:
@@ -369,7 +363,7 @@ class SqlStorage(Storage):
                         yield None
                     else:
                         row["curriculum"] = self._curriculum(cursor, run_id)
-                        yield _SqlRunTransaction(cursor, self._sql, _run(row))
+                        yield _SqlRunTransaction(cursor, self._sql, _record(RunRecord, row))
                 except BaseException:
                     connection.rollback()
                     raise
@@ -393,19 +387,19 @@ class SqlStorage(Storage):
         query = select(epochs).where(epochs.c.run_id == run_id).order_by(epochs.c.epoch)
         with self._reading() as conn:
             rows = conn.execute(query).all()
-        return (_epoch(row) for row in rows)
+        return (_record(EpochRecord, row) for row in rows)
 
     def evaluations(self, run_id: str) -> list[EvaluationRecord]:
         query = (
             select(evaluations).where(evaluations.c.run_id == run_id).order_by(evaluations.c.epoch)
         )
         with self._reading() as conn:
-            return [_evaluation(row) for row in conn.execute(query)]
+            return [_record(EvaluationRecord, row) for row in conn.execute(query)]
 
     def transitions(self, run_id: str) -> list[TransitionRecord]:
         query = select(transitions).where(transitions.c.run_id == run_id).order_by(transitions.c.id)
         with self._reading() as conn:
-            return [_transition(row) for row in conn.execute(query)]
+            return [_record(TransitionRecord, row) for row in conn.execute(query)]
 
     def ping(self) -> None:
         with self._reading() as conn:
