@@ -11,6 +11,7 @@ serve: install
 	$(VENV)/bin/safestep serve
 
 test: install
+	@bash scripts/install-browser.sh
 	@bash scripts/test.sh
 
 lint: install

@@ -129,7 +129,7 @@ class RunView(WireModel):
     task_changes_truncated: bool = Field(
         description="Too many changes to draw as lines (a policy that samples every epoch)."
     )
-    competence: Competence | None = Field(description="None before the first epoch.")
+    competence: Competence = Field(description="The policy's current state.")
     tasks: list[TaskCard]
 
 

@@ -9,7 +9,8 @@ from fastapi import FastAPI
 from schemas.catalog import load_curricula
 from service.api.errors import install_error_handlers
 from service.api.limits import BodySizeLimit
-from service.api.routes import curricula, health, runs
+from service.api.routes import curricula, dashboard, health, metrics, runs, workers
+from service.observability import RequestMetrics, configure_logging
 from service.settings import Settings, get_settings
 from service.storage import open_storage
 from service.teacher import TeacherService
@@ -22,7 +23,7 @@ def build_teacher(settings: Settings) -> TeacherService:
     """The core on the configured store and curricula (also used by the CLI and tests)."""
     extra = [settings.curricula_dir] if settings.curricula_dir else []
     storage = open_storage(settings.database_url, settings.sqlite_synchronous)
-    return TeacherService(storage, load_curricula(*extra))
+    return TeacherService(storage, load_curricula(*extra), settings.lease_seconds)
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -31,6 +32,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        configure_logging()  # JSON lines with SAFESTEP_LOG_FORMAT=json
         teacher = build_teacher(settings)
         zenoh_server = ZenohServer(teacher, settings) if settings.zenoh_enabled else None
         if zenoh_server is not None:
@@ -52,7 +54,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
+    app.add_middleware(RequestMetrics)  # outermost: sees every answer, 413s included
     install_error_handlers(app)
-    for router in (health.router, curricula.router, runs.router):
+    for router in (
+        health.router,
+        curricula.router,
+        runs.router,
+        workers.router,
+        dashboard.router,
+        metrics.router,
+    ):
         app.include_router(router)
     return app

@@ -100,7 +100,13 @@ def serve(
         f"zenoh {settings.zenoh_listen if settings.zenoh_enabled else 'off'}, "
         f"store {settings.database_url}"
     )
-    uvicorn.run(create_app(settings), host=settings.host, port=settings.port, log_level=log_level)
+    uvicorn.run(
+        create_app(settings),
+        host=settings.host,
+        port=settings.port,
+        log_level=log_level,
+        timeout_graceful_shutdown=3,  # open dashboard streams must not hold a shutdown
+    )
 
 
 @app.command()

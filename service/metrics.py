@@ -28,6 +28,20 @@ class EpochMetrics:
     regret: float
 
 
+@dataclass(frozen=True)
+class StoredEpochMetrics:
+    """What the teacher stored for one epoch, without the summary: cheap to read in bulk."""
+
+    epoch: int
+    task_id: int
+    episodes: int
+    goals: int
+    epoch_cost: float | None
+    ma_return: float | None
+    ma_cost: float | None
+    regret: float
+
+
 class RunningMetrics:
     """The episode window and the cumulative regret of one run."""
 

@@ -45,7 +45,7 @@ from service.errors import (
     UnknownCurriculum,
     UnknownTask,
 )
-from service.metrics import RunningMetrics
+from service.metrics import RunningMetrics, StoredEpochMetrics
 from service.policies.base import BasePolicy, CurriculumContext, EpochOutcome
 from service.policies.registry import make_policy
 from service.storage import (
@@ -617,7 +617,28 @@ class TeacherService:
                     recorded_at=record.recorded_at,
                 )
             )
-        evaluations = [
+        transitions = [
+            Transition(
+                kind=t.kind, epoch=t.epoch, before=t.before, after=t.after, reason=t.reason, at=t.at
+            )
+            for t in self.storage.transitions(run_id)
+        ]
+        return Progression(
+            run_id=run.id,
+            cost_limit=run.spec["cost_limit"],
+            target_task=run.curriculum["target_task"],
+            points=points,
+            evaluations=self._evaluation_points(run_id),
+            transitions=transitions,
+        )
+
+    def evaluations(self, run_id: str) -> list[EvaluationPoint]:
+        """The run's evaluations on its target task, in order."""
+        self._load(run_id)
+        return self._evaluation_points(run_id)
+
+    def _evaluation_points(self, run_id: str) -> list[EvaluationPoint]:
+        return [
             EvaluationPoint(
                 epoch=e.epoch,
                 task_id=e.task_id,
@@ -630,20 +651,29 @@ class TeacherService:
             )
             for e in self.storage.evaluations(run_id)
         ]
-        transitions = [
-            Transition(
-                kind=t.kind, epoch=t.epoch, before=t.before, after=t.after, reason=t.reason, at=t.at
+
+    def metric_columns(self, run_id: str, since_epoch: int = 0) -> list[StoredEpochMetrics]:
+        """The stored per-epoch metrics from `since_epoch` on (dashboards; no summaries)."""
+        self._load(run_id)
+        return [
+            StoredEpochMetrics(
+                epoch=epoch,
+                task_id=task_id,
+                episodes=m["episodes"],
+                goals=m["goals"],
+                epoch_cost=m["epoch_cost"],
+                ma_return=m["ma_return"],
+                ma_cost=m["ma_cost"],
+                regret=m["regret"],
             )
-            for t in self.storage.transitions(run_id)
+            for epoch, task_id, m in self.storage.epoch_metrics(run_id, since_epoch)
         ]
-        return Progression(
-            run_id=run.id,
-            cost_limit=run.spec["cost_limit"],
-            target_task=run.curriculum["target_task"],
-            points=points,
-            evaluations=evaluations,
-            transitions=transitions,
-        )
+
+    def competence(self, run_id: str) -> dict[str, Any]:
+        """The policy's description of its current state (e.g. successes vs kappa, probs)."""
+        run = self._load(run_id)
+        policy = self._policy(run)
+        return policy.describe(policy.load_state(run.policy_state))
 
     def health(self) -> dict[str, str]:
         self.storage.ping()

@@ -5,7 +5,7 @@ from typing import Annotated
 
 from fastapi import Depends, Request
 
-from service.errors import Unauthorized
+from service.errors import InvalidInput, Unauthorized
 from service.settings import Settings
 from service.teacher import TeacherService
 
@@ -32,3 +32,14 @@ def require_token(request: Request, settings: SettingsDep) -> None:
 
 
 Authorized = Depends(require_token)
+
+
+def parse_labels(label: list[str]) -> dict[str, str]:
+    """`key=value` filters (repeatable query parameter) as a dict."""
+    labels = {}
+    for item in label:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise InvalidInput(f"label filter {item!r} is not key=value")
+        labels[key] = value
+    return labels

@@ -64,9 +64,7 @@ class CompiledStatement:
                 column[0]: processor
                 for column in cursor.description
                 if column[0] in self._types
-                and (
-                    processor := self._types[column[0]].result_processor(self._dialect, column[1])
-                )
+                and (processor := self._types[column[0]].result_processor(self._dialect, column[1]))
                 is not None
             }
         return {

@@ -134,6 +134,12 @@ class Storage(abc.ABC):
         """The run's epochs in order."""
 
     @abc.abstractmethod
+    def epoch_metrics(
+        self, run_id: str, since_epoch: int = 0
+    ) -> list[tuple[int, int, dict[str, Any]]]:
+        """(epoch, task_id, metrics) from `since_epoch` on, in order: no summaries parsed."""
+
+    @abc.abstractmethod
     def evaluations(self, run_id: str) -> list[EvaluationRecord]: ...
 
     @abc.abstractmethod

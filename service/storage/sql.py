@@ -389,6 +389,17 @@ class SqlStorage(Storage):
             rows = conn.execute(query).all()
         return (_record(EpochRecord, row) for row in rows)
 
+    def epoch_metrics(
+        self, run_id: str, since_epoch: int = 0
+    ) -> list[tuple[int, int, dict[str, Any]]]:
+        query = (
+            select(epochs.c.epoch, epochs.c.task_id, epochs.c.metrics)
+            .where(epochs.c.run_id == run_id, epochs.c.epoch >= since_epoch)
+            .order_by(epochs.c.epoch)
+        )
+        with self._reading() as conn:
+            return [tuple(row) for row in conn.execute(query)]
+
     def evaluations(self, run_id: str) -> list[EvaluationRecord]:
         query = (
             select(evaluations).where(evaluations.c.run_id == run_id).order_by(evaluations.c.epoch)

@@ -22,8 +22,7 @@ from schemas import (
 )
 from schemas._base import WireModel
 from schemas.lease import Heartbeat, LeaseGrant
-from service.api.deps import Authorized, TeacherDep
-from service.errors import InvalidInput
+from service.api.deps import Authorized, TeacherDep, parse_labels
 from service.teacher import check_same_run
 
 router = APIRouter(prefix="/runs", tags=["runs"])
@@ -41,16 +40,6 @@ class FailRequest(WireModel):
     reason: str = Field(min_length=1, max_length=2000)
 
 
-def _labels(label: list[str]) -> dict[str, str]:
-    labels = {}
-    for item in label:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise InvalidInput(f"label filter {item!r} is not key=value")
-        labels[key] = value
-    return labels
-
-
 @router.post("", status_code=201, dependencies=[Authorized])
 async def create_run(teacher: TeacherDep, spec: RunCreate) -> RunPublic:
     return await run_in_threadpool(teacher.create_run, spec)
@@ -62,7 +51,7 @@ async def list_runs(
     status: RunStatus | None = None,
     label: Annotated[list[str], Query(description="key=value; repeat to AND")] = [],  # noqa: B006
 ) -> RunsPublic:
-    return await run_in_threadpool(teacher.list_runs, status, _labels(label))
+    return await run_in_threadpool(teacher.list_runs, status, parse_labels(label))
 
 
 @router.get("/{run_id}")
