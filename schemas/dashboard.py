@@ -49,6 +49,8 @@ class RunRow(WireModel):
     regret: float
     last_report_at: datetime | None
     created_at: datetime
+    holder: str | None = Field(default=None, description="Worker holding the run's lease.")
+    heartbeat_at: datetime | None = Field(default=None, description="Its last heartbeat.")
 
 
 class RunsOverview(WireModel):

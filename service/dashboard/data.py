@@ -113,6 +113,8 @@ def _row(run: RunPublic) -> RunRow:
         cost_limit=run.spec.cost_limit,
         regret=_round(run.regret) or 0.0,
         last_report_at=run.last_report_at,
+        holder=run.holder,
+        heartbeat_at=run.heartbeat_at,
         created_at=run.created_at,
     )
 

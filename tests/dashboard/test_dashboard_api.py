@@ -8,6 +8,7 @@ import xml.etree.ElementTree as ET
 import pytest
 from fastapi.testclient import TestClient
 
+from schemas.lease import ClaimRequest
 from service.dashboard.columns import ColumnCache, read_columns
 from service.teacher import TeacherService
 from tests.dashboard.conftest import CoreTeacher, make_run
@@ -222,3 +223,13 @@ def test_column_cache_follows_the_core_events_and_rereads_on_a_gap(core: Teacher
     train_run(CoreTeacher(core), run_id, ScriptedLearner(0), max_epochs=2)
     assert cache.columns(core.get_run(run_id)) == read_columns(core, run_id)
     assert cache._runs[run_id].next_epoch == 27
+
+
+def test_runs_overview_shows_the_worker_holding_a_run(
+    client: TestClient, core: TeacherService
+) -> None:
+    run_id = make_run(core, 0)
+    grant = core.claim_run(ClaimRequest(worker="host-1/0")).grant
+    assert grant is not None and grant.run.id == run_id
+    rows = {r["id"]: r for r in client.get("/dashboard/api/runs").json()["runs"]}
+    assert rows[run_id]["holder"] == "host-1/0" and rows[run_id]["heartbeat_at"]

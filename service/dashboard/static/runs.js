@@ -61,6 +61,8 @@
       S.el("td", { class: costClass(run) + " ma-cost", text: S.fmt(run.ma_cost) }),
       S.el("td", { class: "num regret", text: S.fmt(run.regret, 1) }),
       S.el("td", { class: "last-report", "data-at": run.last_report_at || "", text: S.ago(run.last_report_at) }),
+      S.el("td", { class: "worker", title: run.heartbeat_at ? `last heartbeat ${S.ago(run.heartbeat_at)}` : "" },
+        run.holder || "–", run.heartbeat_at ? S.el("div", { class: "muted small", text: S.ago(run.heartbeat_at) }) : ""),
       S.el("td", {}, actions(run)),
     );
   }
