@@ -41,10 +41,15 @@ class ZenohTeacher:
         mode: str = "client",
     ) -> None:
         endpoints = [connect] if isinstance(connect, str) else list(connect)
-        self._session = zenoh.open(session_config(mode, connect=endpoints))
+        self._retry = retry or RetryPolicy()
+        config = session_config(mode, connect=endpoints)
+        # a client session refuses to open while no endpoint answers: a trainer started
+        # before its teacher waits for it; once open, Zenoh reconnects by itself
+        self._session = with_retries(
+            lambda: zenoh.open(config), (zenoh.ZError,), self._retry, f"zenoh {endpoints}"
+        )
         self._token = token.encode() if token else None
         self._prefix = prefix
-        self._retry = retry or RetryPolicy()
         self._timeout = timeout
 
     def _query(self, run_id: str, op: str, model: type[M], body: BaseModel | None = None) -> M:
