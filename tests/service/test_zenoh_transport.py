@@ -141,3 +141,20 @@ def test_token_is_required_as_attachment(tmp_path) -> None:
             assert client.report(summary).epoch == 1
     finally:
         process.stop()
+
+
+def test_client_started_before_its_teacher_waits_for_it(tmp_path) -> None:
+    import threading
+
+    process = TeacherProcess(tmp_path / "late.db")
+    starter = threading.Timer(1.0, process.start)
+    starter.start()
+    try:
+        retry = RetryPolicy(attempts=40, first_delay=0.1, max_delay=0.5)
+        with ZenohTeacher(process.zenoh, retry=retry) as client:
+            starter.join()
+            run = httpx.post(process.url + "/runs", json={}).json()
+            assert client.run(run["id"]).status == "created"
+    finally:
+        starter.join()
+        process.stop()
