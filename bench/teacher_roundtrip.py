@@ -25,7 +25,7 @@ from rich.table import Table
 
 from schemas import EpisodeStats, EpochSummary
 from schemas.zenoh import session_config
-from tests.conftest import ROOT, TeacherProcess, free_port
+from service.process import ROOT, TeacherProcess, free_port
 from trainer_client.loop import train_run
 from trainer_client.rest import RestTeacher
 from trainer_client.scripted import ScriptedLearner
@@ -53,8 +53,10 @@ def timed(call: Callable[[], object], n: int) -> list[float]:
 
 def start_echo(kind: str, address: str) -> subprocess.Popen:
     proc = subprocess.Popen(
-        [sys.executable, "-m", "bench.echo_servers", kind, address], cwd=ROOT,
-        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+        [sys.executable, "-m", "bench.echo_servers", kind, address],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
     )
     if kind == "zenoh":
         proc.stdout.readline()
@@ -69,8 +71,12 @@ def start_echo(kind: str, address: str) -> subprocess.Popen:
 
 
 def new_run(url: str, budget: int) -> str:
-    spec = {"curriculum": "main", "policy": {"kind": "adaptive"}, "epoch_budget": budget,
-            "eval_every": 0}
+    spec = {
+        "curriculum": "main",
+        "policy": {"kind": "adaptive"},
+        "epoch_budget": budget,
+        "eval_every": 0,
+    }
     run_id = httpx.post(url + "/runs", json=spec).json()["id"]
     httpx.post(f"{url}/runs/{run_id}/start").raise_for_status()
     return run_id
@@ -83,9 +89,15 @@ class Reporter:
         self.client, self.run_id, self.epoch, self.task = client, run_id, 0, 0
 
     def __call__(self) -> None:
-        answer = self.client.report(EpochSummary(run_id=self.run_id, epoch=self.epoch,
-                                                 task_id=self.task, env_steps=1000,
-                                                 episodes=EPISODES))
+        answer = self.client.report(
+            EpochSummary(
+                run_id=self.run_id,
+                epoch=self.epoch,
+                task_id=self.task,
+                env_steps=1000,
+                episodes=EPISODES,
+            )
+        )
         self.epoch, self.task = answer.epoch, answer.task_id
 
 
@@ -104,25 +116,31 @@ def main() -> None:
     zenoh_endpoint = f"tcp/127.0.0.1:{free_port()}"
     http_port = free_port()
     echoes = [start_echo("zenoh", zenoh_endpoint), start_echo("fastapi", str(http_port))]
-    payload = EpochSummary(run_id="x", epoch=0, task_id=0, env_steps=1000,
-                           episodes=EPISODES).model_dump_json()
+    payload = EpochSummary(
+        run_id="x", epoch=0, task_id=0, env_steps=1000, episodes=EPISODES
+    ).model_dump_json()
     with zenoh.open(session_config("client", connect=[zenoh_endpoint])) as session:
         bare_zenoh = percentiles(timed(lambda: list(session.get("echo/x", payload=payload)), n))
     with httpx.Client() as http:
-        bare_http = percentiles(timed(lambda: http.post(
-            f"http://127.0.0.1:{http_port}/echo", content=payload), n))
+        bare_http = percentiles(
+            timed(lambda: http.post(f"http://127.0.0.1:{http_port}/echo", content=payload), n)
+        )
     for proc in echoes:
         proc.kill()
-    rows += [("bare Zenoh get (echo)", *bare_zenoh, ""),
-             ("bare FastAPI POST (httpx echo)", *bare_http, "")]
+    rows += [
+        ("bare Zenoh get (echo)", *bare_zenoh, ""),
+        ("bare FastAPI POST (httpx echo)", *bare_http, ""),
+    ]
 
     teacher = TeacherProcess(tmp / "bench.db").start()
     try:
         with ZenohTeacher(teacher.zenoh) as zclient, RestTeacher(teacher.url) as rclient:
             z = percentiles(timed(Reporter(zclient, new_run(teacher.url, 10**7)), n))
             r = percentiles(timed(Reporter(rclient, new_run(teacher.url, 10**7)), n))
-            rows += [("teacher report over Zenoh", *z, f"{z[0] / bare_zenoh[0]:.1f}x bare"),
-                     ("teacher report over REST", *r, f"{r[0] / bare_http[0]:.1f}x bare")]
+            rows += [
+                ("teacher report over Zenoh", *z, f"{z[0] / bare_zenoh[0]:.1f}x bare"),
+                ("teacher report over REST", *r, f"{r[0] / bare_http[0]:.1f}x bare"),
+            ]
 
             # early vs late in a run
             reporter = Reporter(zclient, new_run(teacher.url, 10**7))
@@ -130,16 +148,20 @@ def main() -> None:
             while reporter.epoch < 10_000:
                 reporter()
             late = percentiles(timed(reporter, 300))
-            rows += [("Zenoh report at epoch ~10", *early, ""),
-                     ("Zenoh report at epoch ~10,000", *late, f"{late[0] / early[0]:.2f}x")]
+            rows += [
+                ("Zenoh report at epoch ~10", *early, ""),
+                ("Zenoh report at epoch ~10,000", *late, f"{late[0] / early[0]:.2f}x"),
+            ]
 
             # 1 vs 1,000 live runs
             single = percentiles(timed(Reporter(zclient, new_run(teacher.url, 10**7)), 500))
             reporters = [Reporter(zclient, new_run(teacher.url, 10**7)) for _ in range(1000)]
             index = iter(range(10**9))
             many = percentiles(timed(lambda: reporters[next(index) % 1000](), 2000))
-            rows += [("Zenoh report, 1 live run", *single, ""),
-                     ("Zenoh report, 1,000 live runs", *many, f"{many[0] / single[0]:.2f}x")]
+            rows += [
+                ("Zenoh report, 1 live run", *single, ""),
+                ("Zenoh report, 1,000 live runs", *many, f"{many[0] / single[0]:.2f}x"),
+            ]
     finally:
         teacher.stop()
 

@@ -19,7 +19,7 @@ from rich.console import Console
 from rich.table import Table
 
 from schemas.catalog import load_curricula
-from tests.conftest import TeacherProcess
+from service.process import TeacherProcess
 from trainer_client import algorithms
 from trainer_client.compat import import_omnisafe, import_safety_gymnasium
 from trainer_client.envs import env_id, register_curriculum
