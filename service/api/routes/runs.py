@@ -2,7 +2,7 @@
 
 from typing import Annotated
 
-from fastapi import APIRouter, Body, Query
+from fastapi import APIRouter, Body, Query, Response
 from fastapi.concurrency import run_in_threadpool
 from pydantic import Field
 
@@ -99,10 +99,12 @@ async def swap_policy(
     return await run_in_threadpool(teacher.swap_policy, run_id, policy)
 
 
-@router.post("/{run_id}/epochs", dependencies=[Authorized])
-async def report_epoch(teacher: TeacherDep, run_id: str, summary: EpochSummary) -> Assignment:
+@router.post("/{run_id}/epochs", dependencies=[Authorized], response_model=Assignment)
+async def report_epoch(teacher: TeacherDep, run_id: str, summary: EpochSummary) -> Response:
+    """The hot path: the core's answer is serialised once, not validated again."""
     check_same_run(run_id, summary.run_id)
-    return await run_in_threadpool(teacher.record_epoch, summary)
+    assignment = await run_in_threadpool(teacher.record_epoch, summary)
+    return Response(assignment.model_dump_json(), media_type="application/json")
 
 
 @router.post("/{run_id}/evaluations", dependencies=[Authorized])
