@@ -74,7 +74,10 @@ class ZenohServer:
         log.info("zenoh %s listening on %s", self.settings.zenoh_mode, self.settings.zenoh_listen)
 
     def is_open(self) -> bool:
-        return self._session is not None and not self._session.is_closed()
+        """Open, and in client mode connected to a router (else nobody can reach us)."""
+        if self._session is None or self._session.is_closed():
+            return False
+        return self.settings.zenoh_mode != "client" or any(self._session.info.routers_zid())
 
     def close(self) -> None:
         if self._session is None:

@@ -1,6 +1,5 @@
 """The Zenoh `Teacher`: queries on the teacher's key expressions (see `schemas.zenoh`)."""
 
-import json
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -16,6 +15,7 @@ from schemas import (
     RunEvent,
     RunPublic,
 )
+from schemas.errors import ErrorReply
 from schemas.lease import ClaimReply, ClaimRequest, Heartbeat, LeaseGrant
 from schemas.zenoh import DEFAULT_PREFIX, claim_key, events_key, run_key, session_config
 from trainer_client.retry import RetryPolicy, with_retries
@@ -66,12 +66,12 @@ class ZenohTeacher:
                 timeout=self._timeout,
             )
             for reply in replies:
+                if reply.ok is None:
+                    raise _error(reply.err.payload.to_bytes())
                 return reply
             raise NoReply(f"no reply on {key}")
 
         reply = with_retries(attempt, (NoReply,), self._retry, f"zenoh {key}")
-        if reply.ok is None:
-            raise _error(reply.err.payload.to_bytes())
         return model.model_validate_json(reply.ok.payload.to_bytes())
 
     def run(self, run_id: str) -> RunPublic:
@@ -116,9 +116,11 @@ class ZenohTeacher:
         self._session.close()
 
 
-def _error(payload: bytes) -> TeacherError:
+def _error(payload: bytes) -> TeacherError | NoReply:
+    """The teacher's `ErrorReply` as a refusal; anything else (Zenoh's own "Timeout" reply
+    when the link or the teacher stalls) is transient."""
     try:
-        body = json.loads(payload)
-        return TeacherError(body["status"], body["code"], body["detail"])
-    except (ValueError, KeyError, TypeError):
-        return TeacherError(500, "zenoh_error", payload[:500].decode(errors="replace"))
+        body = ErrorReply.model_validate_json(payload)
+    except ValueError:
+        return NoReply(f"zenoh error reply: {payload[:200].decode(errors='replace')}")
+    return TeacherError(body.status, body.code, body.detail)

@@ -158,3 +158,27 @@ def test_client_started_before_its_teacher_waits_for_it(tmp_path) -> None:
     finally:
         starter.join()
         process.stop()
+
+
+def test_an_error_reply_that_is_not_the_teachers_is_retried() -> None:
+    """Zenoh itself answers a stalled query with an error reply b"Timeout": transient."""
+    from tests.conftest import free_port
+
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    calls = []
+
+    def answer(query: zenoh.Query) -> None:
+        calls.append(1)
+        if len(calls) == 1:
+            query.reply_err(b"Timeout")
+        else:
+            query.reply(query.key_expr, b'{"name": "c", "tasks": [{"id": 0, "name": "t"}]}')
+
+    with zenoh.open(session_config("router", listen=[endpoint])) as router:
+        router.declare_queryable("safestep/run/r/curriculum", answer)
+        client = ZenohTeacher(endpoint, retry=RetryPolicy(attempts=3, first_delay=0.05))
+        try:
+            assert client.curriculum("r").name == "c"
+        finally:
+            client.close()
+    assert len(calls) == 2

@@ -116,6 +116,13 @@ def test_malformed_and_oversized_bodies(api: httpx.Client) -> None:
     assert api.post("/runs", json={"policy": {"kind": "adaptive", "kappa": 0}}).status_code == 422
 
 
+def test_framework_refusals_are_error_replies_too(api: httpx.Client) -> None:
+    for response, status in ((api.get("/nope"), 404), (api.put("/runs"), 405)):
+        assert response.status_code == status
+        assert set(response.json()) == {"schema_version", "status", "code", "detail"}
+    assert api.put("/runs").headers["allow"]
+
+
 def test_policy_swap(api: httpx.Client) -> None:
     run_id = create(api)
     api.post(f"/runs/{run_id}/start")
