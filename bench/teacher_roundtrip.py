@@ -13,7 +13,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -23,12 +22,11 @@ import zenoh
 from rich.console import Console
 from rich.table import Table
 
+from bench.load import run_load
 from schemas import EpisodeStats, EpochSummary
 from schemas.zenoh import session_config
 from service.process import ROOT, TeacherProcess, free_port
-from trainer_client.loop import train_run
 from trainer_client.rest import RestTeacher
-from trainer_client.scripted import ScriptedLearner
 from trainer_client.zenoh_client import ZenohTeacher
 
 console = Console()
@@ -174,64 +172,12 @@ def main() -> None:
 
 
 def concurrent_trainers(tmp: Path, transport: str, trainers: int, epochs: int) -> None:
-    """`trainers` threads, each a scripted trainer for `epochs` epochs; all accounted for."""
+    """`trainers` scripted trainers x `epochs` epochs, every summary accounted for."""
     teacher = TeacherProcess(tmp / f"load-{transport}.db").start()
     try:
-        run_ids = [new_run(teacher.url, epochs) for _ in range(trainers)]
-        sessions = 8
-        if transport == "zenoh":
-            clients = [ZenohTeacher(teacher.zenoh) for _ in range(sessions)]
-        else:
-            clients = [RestTeacher(teacher.url) for _ in range(trainers)]
-        latencies: list[float] = []
-        errors: list[BaseException] = []
-
-        def one(i: int) -> None:
-            client = clients[i % len(clients)]
-            timed_client = _Timed(client, latencies)
-            try:
-                train_run(timed_client, run_ids[i], ScriptedLearner(seed=i))
-            except BaseException as exc:
-                errors.append(exc)
-
-        threads = [threading.Thread(target=one, args=(i,)) for i in range(trainers)]
-        start = time.perf_counter()
-        for thread in threads:
-            thread.start()
-        for thread in threads:
-            thread.join(timeout=600)
-        elapsed = time.perf_counter() - start
-        for client in clients:
-            client.close()
-        runs = httpx.get(teacher.url + "/runs").json()["runs"]
-        recorded = sum(run["next_epoch"] for run in runs)
-        episodes = sum(run["episodes"] for run in runs)
-        p50, p99 = percentiles(latencies)
-        console.print(
-            f"{transport}: {trainers} trainers x {epochs} epochs: {recorded} of "
-            f"{trainers * epochs} summaries recorded ({episodes} episodes, expected "
-            f"{trainers * epochs * 3}), {len(errors)} errors, {elapsed:.1f} s, "
-            f"{recorded / elapsed:.0f} summaries/s, decision latency p50 {p50:.2f} ms "
-            f"p99 {p99:.2f} ms"
-        )
+        console.print(run_load(teacher, transport, trainers, epochs).line())
     finally:
         teacher.stop()
-
-
-class _Timed:
-    """A Teacher wrapper that records the latency of each report."""
-
-    def __init__(self, inner, latencies: list[float]) -> None:
-        self.inner, self.latencies = inner, latencies
-
-    def report(self, summary):
-        start = time.perf_counter()
-        answer = self.inner.report(summary)
-        self.latencies.append(time.perf_counter() - start)
-        return answer
-
-    def __getattr__(self, name: str):
-        return getattr(self.inner, name)
 
 
 if __name__ == "__main__":
