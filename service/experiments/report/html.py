@@ -4,7 +4,7 @@ import html
 from datetime import UTC, datetime
 
 from service.experiments.report.data import ExperimentData
-from service.experiments.report.table import Row
+from service.experiments.report.table import DISPLAY_COLUMNS, Row, display_cells
 
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1300px; color: #222; }
@@ -67,39 +67,9 @@ def _variants(data: ExperimentData) -> str:
 
 
 def _results(table: list[Row]) -> str:
-    head = [
-        "target",
-        "algorithm",
-        "variant",
-        "seeds",
-        "epochs",
-        "MA return",
-        "MA cost",
-        "regret",
-        "regret / baseline",
-        "eval return",
-        "eval cost",
-        "target reached at",
-    ]
-    out = ["<table><tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr>"]
+    out = ["<table><tr>" + "".join(f"<th>{_e(h)}</th>" for h in DISPLAY_COLUMNS) + "</tr>"]
     for row in table:
-        ratio = "-" if row.regret_vs_baseline is None else f"{row.regret_vs_baseline:.2f}"
-        reached = ", ".join("-" if e is None else str(e) for e in row.reached)
-        cells = [
-            row.target,
-            row.algo,
-            row.variant,
-            len(row.runs),
-            f"{row.epochs_done}/{row.budget}",
-            row.ret.text(),
-            row.cost.text(),
-            row.regret.text(0),
-            ratio,
-            row.eval_return.text(),
-            row.eval_cost.text(),
-            reached,
-        ]
-        out.append("<tr>" + "".join(f"<td>{_e(c)}</td>" for c in cells) + "</tr>")
+        out.append("<tr>" + "".join(f"<td>{_e(c)}</td>" for c in display_cells(row)) + "</tr>")
     out.append("</table>")
     return "".join(out)
 

@@ -144,41 +144,45 @@ def _num(value: float | None) -> str:
     return "" if value is None else repr(float(value))
 
 
-def to_markdown(table: list[Row]) -> str:
-    header = [
-        "target",
-        "algorithm",
-        "variant",
-        "seeds",
-        "epochs",
-        "MA return",
-        "MA cost",
-        "regret",
-        "regret / baseline",
-        "eval return",
-        "eval cost",
-        "target reached at (per seed)",
+DISPLAY_COLUMNS = [
+    "target",
+    "algorithm",
+    "variant",
+    "seeds",
+    "epochs",
+    "MA return",
+    "MA cost",
+    "regret",
+    "regret / baseline",
+    "eval return",
+    "eval cost",
+    "target reached at (per seed)",
+]
+"""The human table's columns (Markdown and HTML alike)."""
+
+
+def display_cells(row: Row) -> list[str]:
+    """One row of the human table, formatted (mean ± standard error)."""
+    ratio = "-" if row.regret_vs_baseline is None else f"{row.regret_vs_baseline:.2f}"
+    return [
+        str(row.target),
+        row.algo,
+        row.variant,
+        str(len(row.runs)),
+        f"{row.epochs_done}/{row.budget}",
+        row.ret.text(),
+        row.cost.text(),
+        row.regret.text(0),
+        ratio,
+        row.eval_return.text(),
+        row.eval_cost.text(),
+        ", ".join("-" if e is None else str(e) for e in row.reached),
     ]
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for row in table:
-        ratio = "-" if row.regret_vs_baseline is None else f"{row.regret_vs_baseline:.2f}"
-        reached = ", ".join("-" if e is None else str(e) for e in row.reached)
-        epochs = f"{row.epochs_done}/{row.budget}"
-        cells = [
-            str(row.target),
-            row.algo,
-            row.variant,
-            str(len(row.runs)),
-            epochs,
-            row.ret.text(),
-            row.cost.text(),
-            row.regret.text(0),
-            ratio,
-            row.eval_return.text(),
-            row.eval_cost.text(),
-            reached,
-        ]
-        lines.append("| " + " | ".join(cells) + " |")
+
+
+def to_markdown(table: list[Row]) -> str:
+    lines = ["| " + " | ".join(DISPLAY_COLUMNS) + " |", "|" + "---|" * len(DISPLAY_COLUMNS)]
+    lines += ["| " + " | ".join(display_cells(row)) + " |" for row in table]
     return "\n".join(lines) + "\n"
 
 
