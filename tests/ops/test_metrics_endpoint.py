@@ -128,13 +128,16 @@ def test_reports_and_refusals_are_counted_per_transport(teacher: TeacherProcess)
 @pytest.fixture
 def json_logs() -> Iterator[io.StringIO]:
     root = logging.getLogger()
-    saved = root.handlers[:], root.level
+    access = logging.getLogger("uvicorn.access")  # an in-process uvicorn earlier in the
+    saved = root.handlers[:], root.level, access.level  # session may have set its level
     stream = io.StringIO()
     observability.configure_logging("json", stream)
     root.setLevel(logging.INFO)
+    access.setLevel(logging.INFO)
     yield stream
     root.handlers[:] = saved[0]
     root.setLevel(saved[1])
+    access.setLevel(saved[2])
 
 
 def test_logs_are_json_lines_with_their_fields(json_logs: io.StringIO) -> None:
