@@ -35,11 +35,11 @@ from schemas import (
 )
 from schemas._base import SCHEMA_VERSION
 from schemas.lease import ClaimReply, ClaimRequest, Heartbeat, LeaseGrant, WorkerPublic
+from service import leases
 from service.errors import (
     EpochOutOfOrder,
     InvalidInput,
     InvalidRunState,
-    LeaseLost,
     RunNotFound,
     StaleSummary,
     UnknownCurriculum,
@@ -62,9 +62,6 @@ log = logging.getLogger(__name__)
 EventListener = Callable[[RunEvent], None]
 
 _policy_spec = TypeAdapter(PolicySpec)
-
-DEFAULT_ALGO = "PPOLag"
-"""The algorithm of a run without an `algo` label (the trainer's default too)."""
 
 # Which status changes a user may ask for.
 _STARTABLE = {RunStatus.CREATED, RunStatus.STOPPED}
@@ -238,7 +235,7 @@ class TeacherService:
             now = _now()
             run.status, run.status_reason, run.updated_at = status, reason, now
             if status != RunStatus.RUNNING:
-                run.holder = run.lease_expires_at = None  # back to nobody; claimable on start
+                leases.release(run)  # back to nobody; claimable on start
             tx.add_transition(
                 TransitionRecord(run_id, "status", run.next_epoch, before, status, reason, now)
             )
@@ -283,25 +280,20 @@ class TeacherService:
         self._publish("policy", run, policy=spec.model_dump(mode="json"), task_id=run.current_task)
         return self._public(run)
 
-    # -- worker leases ---------------------------------------------------------------
+    # -- worker leases (the rules are in service/leases.py) ----------------------------
 
     def claim_run(self, request: ClaimRequest) -> ClaimReply:
         """Give the oldest started run nobody (alive) holds to `request.worker`."""
         now = _now()
         for candidate in self.storage.list_runs(RunStatus.RUNNING):
-            if not self._claimable(candidate, request, now):
+            if not leases.claimable(candidate, request, now):
                 continue
             with self._transaction(candidate.id) as tx:
                 run = tx.run
-                if not self._claimable(run, request, now):
+                if not leases.claimable(run, request, now):
                     continue  # another worker was faster
                 before = run.holder
-                reason = "claimed" if before is None else f"lease of {before} expired"
-                run.holder, run.lease_expires_at, run.heartbeat_at = (
-                    request.worker,
-                    now + self.lease,
-                    now,
-                )
+                reason = leases.take(run, request.worker, now, self.lease)
                 tx.add_transition(
                     TransitionRecord(
                         run.id, "lease", run.next_epoch, before or "", request.worker, reason, now
@@ -316,10 +308,8 @@ class TeacherService:
         """Renew the holder's lease (and note where its checkpoint lives)."""
         with self._transaction(beat.run_id) as tx:
             run = tx.run
-            if run.holder != beat.worker:
-                raise LeaseLost(self._lease_lost_detail(run, beat.worker))
-            now = _now()
-            run.lease_expires_at, run.heartbeat_at = now + self.lease, now
+            leases.require_holder(run, beat.worker)
+            leases.renew(run, _now(), self.lease)
             if beat.checkpoint_uri is not None:
                 run.checkpoint_uri = beat.checkpoint_uri
             tx.save_run()
@@ -330,7 +320,7 @@ class TeacherService:
         with self._transaction(beat.run_id) as tx:
             run = tx.run
             if run.holder == beat.worker:
-                run.holder = run.lease_expires_at = None
+                leases.release(run)
                 if beat.checkpoint_uri is not None:
                     run.checkpoint_uri = beat.checkpoint_uri
                 tx.add_transition(
@@ -343,46 +333,7 @@ class TeacherService:
 
     def workers(self) -> list[WorkerPublic]:
         """Every worker holding a run, with its last heartbeat."""
-        now = _now()
-        held: dict[str, list[RunRecord]] = {}
-        for run in self.storage.list_runs():
-            if run.holder is not None:
-                held.setdefault(run.holder, []).append(run)
-        return [
-            WorkerPublic(
-                worker=worker,
-                runs=[run.id for run in runs],
-                last_heartbeat=max((r.heartbeat_at for r in runs if r.heartbeat_at), default=None),
-                alive=any(
-                    r.lease_expires_at is not None and r.lease_expires_at > now for r in runs
-                ),
-            )
-            for worker, runs in sorted(held.items())
-        ]
-
-    @staticmethod
-    def _claimable(run: RunRecord, request: ClaimRequest, now: datetime) -> bool:
-        if run.status != RunStatus.RUNNING:
-            return False
-        free = (
-            run.holder is None
-            or run.holder == request.worker
-            or run.lease_expires_at is None
-            or run.lease_expires_at <= now
-        )
-        algo = run.spec["labels"].get("algo", DEFAULT_ALGO)
-        return free and (request.algos is None or algo in request.algos)
-
-    @staticmethod
-    def _check_holder(run: RunRecord, worker: str | None) -> None:
-        """A leased run takes reports from its holder only: a late one is refused, not counted."""
-        if run.holder is not None and worker != run.holder:
-            raise LeaseLost(TeacherService._lease_lost_detail(run, worker))
-
-    @staticmethod
-    def _lease_lost_detail(run: RunRecord, worker: str | None) -> str:
-        holder = f"held by {run.holder}" if run.holder else f"not held ({run.status})"
-        return f"run {run.id} is {holder}, not by {worker}: this worker's lease was lost"
+        return leases.workers(self.storage.list_runs(), _now())
 
     def _grant(self, run: RunRecord) -> LeaseGrant:
         assert run.holder is not None and run.lease_expires_at is not None
@@ -401,7 +352,7 @@ class TeacherService:
         with self._transaction(summary.run_id) as tx:
             run = tx.run
             self._check_task(run, summary.task_id)
-            self._check_holder(run, summary.worker)
+            leases.check_reporter(run, summary.worker)
             if summary.epoch < run.next_epoch:
                 return self._duplicate_epoch(tx.epoch(summary.epoch), summary)
             if summary.epoch > run.next_epoch:
@@ -465,9 +416,9 @@ class TeacherService:
                 )
             if run.holder is not None:  # the report is the holder's heartbeat
                 if run.status == RunStatus.RUNNING:
-                    run.lease_expires_at, run.heartbeat_at = now + self.lease, now
+                    leases.renew(run, now, self.lease)
                 else:
-                    run.holder = run.lease_expires_at = None
+                    leases.release(run)
             run.policy_state = decision.state.model_dump(mode="json")
             run.metrics_state = metrics.to_json()
             run.current_task = next_task
