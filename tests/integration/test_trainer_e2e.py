@@ -8,6 +8,7 @@ import httpx
 import pytest
 import torch
 
+from service.experiments.plan import worker_command
 from tests.conftest import ROOT, TeacherProcess
 from trainer_client.connect import connect_teacher
 from trainer_client.learner import CurriculumLearner, LearnerConfig
@@ -106,20 +107,9 @@ def test_trainer_killed_after_epoch_two_resumes(
     shared_teacher: TeacherProcess, tmp_path: Path
 ) -> None:
     run_id = new_run(shared_teacher.url, epoch_budget=4)
-    command = [
-        sys.executable,
-        "-m",
-        "service.cli",
-        "train",
-        "--run",
-        run_id,
-        "--transport",
-        "zenoh",
-        "--teacher",
-        shared_teacher.zenoh,
-        "--checkpoints",
-        str(tmp_path),
-    ]
+    command = worker_command(
+        run_id, shared_teacher.zenoh, str(tmp_path), (sys.executable, "-m", "service.cli")
+    )
     first = subprocess.run(
         [*command, "--max-epochs", "2"], cwd=ROOT, capture_output=True, text=True, timeout=300
     )

@@ -16,6 +16,7 @@ from pathlib import Path
 import httpx
 import pytest
 
+from service.experiments.plan import worker_command
 from tests.conftest import ROOT, TeacherProcess
 
 pytestmark = pytest.mark.slow
@@ -42,20 +43,9 @@ def test_trainer_killed_mid_epoch_resumes_from_its_checkpoint(
     url = shared_teacher.url
     run_id = httpx.post(url + "/runs", json=SPEC).json()["id"]
     httpx.post(f"{url}/runs/{run_id}/start").raise_for_status()
-    command = [
-        sys.executable,
-        "-m",
-        "service.cli",
-        "train",
-        "--run",
-        run_id,
-        "--transport",
-        "zenoh",
-        "--teacher",
-        shared_teacher.zenoh,
-        "--checkpoints",
-        str(tmp_path),
-    ]
+    command = worker_command(
+        run_id, shared_teacher.zenoh, str(tmp_path), (sys.executable, "-m", "service.cli")
+    )
     log = (tmp_path / "first.log").open("wb")
     first = subprocess.Popen(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
     try:
