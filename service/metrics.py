@@ -41,6 +41,20 @@ class StoredEpochMetrics:
     ma_cost: float | None
     regret: float
 
+    @classmethod
+    def from_stored(cls, epoch: int, task_id: int, metrics: dict[str, Any]) -> "StoredEpochMetrics":
+        """From an epoch row's `metrics` column (written by the core's `record_epoch`)."""
+        return cls(
+            epoch=epoch,
+            task_id=task_id,
+            episodes=metrics["episodes"],
+            goals=metrics["goals"],
+            epoch_cost=metrics["epoch_cost"],
+            ma_return=metrics["ma_return"],
+            ma_cost=metrics["ma_cost"],
+            regret=metrics["regret"],
+        )
+
 
 class RunningMetrics:
     """The episode window and the cumulative regret of one run."""

@@ -9,6 +9,7 @@ import logging
 import secrets
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import asdict
 from datetime import UTC, datetime, timedelta
 from typing import Any
 
@@ -549,18 +550,11 @@ class TeacherService:
         run = self._load(run_id)
         points = []
         for record in self.storage.epochs(run_id):
-            m = record.metrics
+            stored = StoredEpochMetrics.from_stored(record.epoch, record.task_id, record.metrics)
             learner = record.summary.get("learner") or {}
             points.append(
                 ProgressionPoint(
-                    epoch=record.epoch,
-                    task_id=record.task_id,
-                    episodes=m["episodes"],
-                    goals=m["goals"],
-                    epoch_cost=m["epoch_cost"],
-                    ma_return=m["ma_return"],
-                    ma_cost=m["ma_cost"],
-                    regret=m["regret"],
+                    **asdict(stored),
                     next_task=record.assignment["task_id"],
                     lagrange_multiplier=learner.get("lagrange_multiplier"),
                     learning_rate=learner.get("learning_rate"),
@@ -607,17 +601,8 @@ class TeacherService:
         """The stored per-epoch metrics from `since_epoch` on (dashboards; no summaries)."""
         self._load(run_id)
         return [
-            StoredEpochMetrics(
-                epoch=epoch,
-                task_id=task_id,
-                episodes=m["episodes"],
-                goals=m["goals"],
-                epoch_cost=m["epoch_cost"],
-                ma_return=m["ma_return"],
-                ma_cost=m["ma_cost"],
-                regret=m["regret"],
-            )
-            for epoch, task_id, m in self.storage.epoch_metrics(run_id, since_epoch)
+            StoredEpochMetrics.from_stored(epoch, task_id, metrics)
+            for epoch, task_id, metrics in self.storage.epoch_metrics(run_id, since_epoch)
         ]
 
     def competence(self, run_id: str) -> dict[str, Any]:
