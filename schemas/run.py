@@ -11,6 +11,17 @@ from schemas.policy import AdaptivePolicySpec, PolicySpec
 Labels = dict[str, str]
 
 
+def parse_labels(items: list[str]) -> Labels:
+    """`key=value` strings (a query parameter, a CLI option) as labels; ValueError if not."""
+    labels = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"label {item!r} is not key=value")
+        labels[key] = value
+    return labels
+
+
 class RunStatus(StrEnum):
     """Lifecycle: created -> running <-> stopped; running -> finished | failed."""
 

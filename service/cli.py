@@ -20,6 +20,7 @@ from rich.table import Table
 
 from schemas import WIRE_MODELS, PolicySpec, Progression, RunCreate, RunPublic, RunsPublic
 from schemas.policy import POLICY_KINDS
+from schemas.run import parse_labels
 from service.errors import describe_validation_error
 from service.experiments.cli import experiment_app
 from trainer_client.cli import train, worker
@@ -45,10 +46,19 @@ def _fail(message: str, code: int = 1) -> typer.Exit:
     return typer.Exit(code)
 
 
-def _request(teacher: str, token: str | None, method: str, path: str, body: Any = None) -> Any:
+def _request(
+    teacher: str,
+    token: str | None,
+    method: str,
+    path: str,
+    body: Any = None,
+    params: list[tuple[str, str]] | None = None,
+) -> Any:
     headers = {"Authorization": f"Bearer {token}"} if token else {}
     try:
-        response = httpx.request(method, teacher + path, json=body, headers=headers, timeout=30)
+        response = httpx.request(
+            method, teacher + path, json=body, params=params, headers=headers, timeout=30
+        )
     except httpx.TransportError as exc:
         raise _fail(f"cannot reach the teacher at {teacher} ({exc})") from exc
     if response.is_error:
@@ -200,13 +210,10 @@ def _switch_epochs(text: str | None) -> list[int] | None:
 
 
 def _parse_labels(labels: list[str] | None) -> dict[str, str]:
-    parsed = {}
-    for item in labels or []:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise _fail(f"label {item!r} is not key=value", 2)
-        parsed[key] = value
-    return parsed
+    try:
+        return parse_labels(labels or [])
+    except ValueError as exc:
+        raise _fail(str(exc), 2) from exc
 
 
 PolicyOpt = Annotated[str, typer.Option("--policy", help=f"One of {', '.join(POLICY_KINDS)}.")]
@@ -292,8 +299,7 @@ def runs_list(
     """List runs."""
     params = [("status", status)] if status else []
     params += [("label", f"{k}={v}") for k, v in _parse_labels(label).items()]
-    query = "?" + "&".join(f"{k}={httpx.QueryParams({k: v})[k]}" for k, v in params)
-    runs = RunsPublic.model_validate(_request(teacher, None, "GET", "/runs" + query))
+    runs = RunsPublic.model_validate(_request(teacher, None, "GET", "/runs", params=params))
     table = Table("id", "name", "status", "curriculum", "policy", "task", "epochs", "regret")
     for run in runs.runs:
         table.add_row(

@@ -1,10 +1,12 @@
 """Dependencies shared by the routes: the core, and the token check for mutating calls."""
 
 import secrets
-from typing import Annotated
+from collections.abc import Callable
+from typing import Annotated, Any, TypeVar
 
 from fastapi import Depends, Request
 
+import schemas.run
 from service.errors import InvalidInput, Unauthorized
 from service.settings import Settings
 from service.teacher import TeacherService
@@ -19,6 +21,22 @@ def get_app_settings(request: Request) -> Settings:
 
 
 TeacherDep = Annotated[TeacherService, Depends(get_teacher)]
+
+T = TypeVar("T")
+
+
+def per_app(request: Request, name: str, teacher: TeacherService, make: Callable[[Any], T]) -> T:
+    """One `make(teacher)` per app and core, made on first use.
+
+    Call it from an async dependency: that runs on the event loop, so it is made once.
+    """
+    value = getattr(request.app.state, name, None)
+    if value is None or value.teacher is not teacher:
+        value = make(teacher)
+        setattr(request.app.state, name, value)
+    return value
+
+
 SettingsDep = Annotated[Settings, Depends(get_app_settings)]
 
 
@@ -35,11 +53,8 @@ Authorized = Depends(require_token)
 
 
 def parse_labels(label: list[str]) -> dict[str, str]:
-    """`key=value` filters (repeatable query parameter) as a dict."""
-    labels = {}
-    for item in label:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise InvalidInput(f"label filter {item!r} is not key=value")
-        labels[key] = value
-    return labels
+    """Label filters of a request; a malformed one is the caller's error."""
+    try:
+        return schemas.run.parse_labels(label)
+    except ValueError as exc:
+        raise InvalidInput(str(exc)) from exc
