@@ -9,7 +9,6 @@ loop is bounded.
 """
 
 import argparse
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -22,7 +21,8 @@ import zenoh
 from rich.console import Console
 from rich.table import Table
 
-from bench.load import run_load
+from bench import load
+from bench.load import percentile, run_load
 from schemas import EpisodeStats, EpochSummary
 from schemas.zenoh import session_config
 from service.process import ROOT, TeacherProcess, free_port
@@ -34,8 +34,8 @@ EPISODES = [EpisodeStats(ret=3.0, cost=2.0, length=500, goal_reached=True)] * 2
 
 
 def percentiles(samples: list[float]) -> tuple[float, float]:
-    ordered = sorted(samples)
-    return statistics.median(ordered) * 1e3, ordered[int(len(ordered) * 0.99) - 1] * 1e3
+    """p50 and p99 in milliseconds."""
+    return percentile(samples, 0.5), percentile(samples, 0.99)
 
 
 def timed(call: Callable[[], object], n: int) -> list[float]:
@@ -69,15 +69,7 @@ def start_echo(kind: str, address: str) -> subprocess.Popen:
 
 
 def new_run(url: str, budget: int) -> str:
-    spec = {
-        "curriculum": "main",
-        "policy": {"kind": "adaptive"},
-        "epoch_budget": budget,
-        "eval_every": 0,
-    }
-    run_id = httpx.post(url + "/runs", json=spec).json()["id"]
-    httpx.post(f"{url}/runs/{run_id}/start").raise_for_status()
-    return run_id
+    return load.new_run(url, budget, seed=0)
 
 
 class Reporter:
