@@ -12,7 +12,7 @@ from fastapi.responses import FileResponse, HTMLResponse, Response
 
 from schemas import RunStatus
 from schemas.dashboard import CompareView, DashboardConfig, RunsOverview, RunView
-from service.api.deps import SettingsDep, TeacherDep, parse_labels
+from service.api.deps import SettingsDep, TeacherDep, parse_labels, per_app
 from service.api.routes import events
 from service.dashboard import assets, data
 from service.dashboard.columns import ColumnCache
@@ -27,11 +27,7 @@ PointsQuery = Annotated[int, Query(ge=50, le=20_000, description="Points per ser
 
 
 async def get_columns(request: Request, teacher: TeacherDep) -> ColumnCache:
-    """One column cache per app and core, made on first use (async: on the loop, so once)."""
-    cache: ColumnCache | None = getattr(request.app.state, "dashboard_columns", None)
-    if cache is None or cache.teacher is not teacher:
-        cache = request.app.state.dashboard_columns = ColumnCache(teacher)
-    return cache
+    return per_app(request, "dashboard_columns", teacher, ColumnCache)
 
 
 ColumnsDep = Annotated[ColumnCache, Depends(get_columns)]

@@ -5,7 +5,7 @@ from typing import Annotated
 from fastapi import APIRouter, Depends, Header, Query, Request
 from fastapi.responses import StreamingResponse
 
-from service.api.deps import TeacherDep
+from service.api.deps import TeacherDep, per_app
 from service.dashboard.live import EventHub
 from service.dashboard.sse import event_stream
 
@@ -13,11 +13,7 @@ router = APIRouter(prefix="/dashboard/api", tags=["dashboard"])
 
 
 async def get_hub(request: Request, teacher: TeacherDep) -> EventHub:
-    """One hub per app and core, made on first use (async: on the loop, so made once)."""
-    hub: EventHub | None = getattr(request.app.state, "dashboard_hub", None)
-    if hub is None or hub.teacher is not teacher:
-        hub = request.app.state.dashboard_hub = EventHub(teacher)
-    return hub
+    return per_app(request, "dashboard_hub", teacher, EventHub)
 
 
 HubDep = Annotated[EventHub, Depends(get_hub)]
