@@ -7,7 +7,7 @@ a database from another revision is refused rather than silently misread.
 import json
 import threading
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import fields
 from datetime import UTC, datetime
 from pathlib import Path
@@ -274,7 +274,9 @@ class SqlStorage(Storage):
             self.engine = create_engine(url, pool_pre_ping=True)
         # SQLite allows one writer: serialise this process's writers here instead of
         # letting them spin on the database lock.
-        self._write_lock = threading.Lock() if self.is_sqlite else None
+        self._write_lock: AbstractContextManager[Any] = (
+            threading.Lock() if self.is_sqlite else nullcontext()
+        )
         self._curricula: dict[str, dict[str, Any]] = {}
         self._sql = _Statements(self.engine.dialect)
         self._create_schema()
@@ -311,17 +313,10 @@ class SqlStorage(Storage):
 
     @contextmanager
     def _writing(self) -> Iterator[Connection]:
-        lock = self._write_lock
-        if lock is not None:
-            lock.acquire()
-        try:
-            with self.engine.connect() as conn:
-                conn = conn.execution_options(safestep_write=True)
-                with conn.begin():
-                    yield conn
-        finally:
-            if lock is not None:
-                lock.release()
+        with self._write_lock, self.engine.connect() as conn:
+            conn = conn.execution_options(safestep_write=True)
+            with conn.begin():
+                yield conn
 
     @contextmanager
     def _reading(self) -> Iterator[Connection]:
@@ -348,10 +343,7 @@ class SqlStorage(Storage):
     @contextmanager
     def transaction(self, run_id: str) -> Iterator[RunTransaction | None]:
         """The run's row locked on a bare DBAPI connection (see `_compiled` for why)."""
-        lock = self._write_lock
-        if lock is not None:
-            lock.acquire()
-        try:
+        with self._write_lock:
             connection = self.engine.raw_connection()
             try:
                 cursor = connection.cursor()
@@ -370,9 +362,6 @@ class SqlStorage(Storage):
                 connection.commit()
             finally:
                 connection.close()
-        finally:
-            if lock is not None:
-                lock.release()
 
     def _curriculum(self, cursor: Any, run_id: str) -> dict[str, Any]:
         """A run's curriculum never changes: read (and parse) it once per process."""
