@@ -7,8 +7,6 @@ works against a local daemon and a remote one alike.
 import contextlib
 import json
 import logging
-import threading
-import time
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -129,60 +127,47 @@ def demo(
     keep_serving: Annotated[bool, typer.Option(help="Serve the dashboard afterwards.")] = True,
 ) -> None:
     """Start a teacher and one OmniSafe trainer (PPOLag, main curriculum, adaptive policy)."""
-    import uvicorn
-
-    from service.app import create_app
-    from service.settings import Settings
+    from service.process import TeacherProcess
     from trainer_client.cli import train_worker
     from trainer_client.zenoh_client import ZenohTeacher
 
-    settings = Settings(
-        database_url=database_url, port=port, zenoh_listen=[f"tcp/127.0.0.1:{zenoh_port}"]
+    teacher_process = TeacherProcess(
+        Path("safestep-demo.db"),
+        env={"SAFESTEP_DATABASE_URL": database_url},
+        port=port,
+        zenoh_port=zenoh_port,
     )
-    server = uvicorn.Server(
-        uvicorn.Config(create_app(settings), host="127.0.0.1", port=port, log_level="warning")
-    )
-    thread = threading.Thread(target=server.run, daemon=True)
-    thread.start()
-    url = f"http://127.0.0.1:{port}"
-    _wait_for(url, thread)
-    console.print(f"teacher up: REST {url} (docs {url}/docs), zenoh tcp/127.0.0.1:{zenoh_port}")
-    spec = {
-        "name": "demo",
-        "curriculum": "main",
-        "policy": {"kind": "adaptive", "beta": 1.0, "kappa": kappa},
-        "epoch_budget": epochs,
-        "eval_every": max(1, epochs // 2),
-        "labels": {"algo": "PPOLag", "demo": "true"},
-    }
-    run = RunPublic.model_validate(_request(url, None, "POST", "/runs", spec))
-    _request(url, None, "POST", f"/runs/{run.id}/start")
-    console.print(f"run {run.id}: {epochs} epochs of PPOLag, adaptive(beta=1.0, kappa={kappa})")
-    with ZenohTeacher(f"tcp/127.0.0.1:{zenoh_port}") as teacher:
-        train_worker(teacher, run.id, None, Path("runs"), "demo")
-    print_progression(
-        Progression.model_validate(_request(url, None, "GET", f"/runs/{run.id}/progression"))
-    )
-    console.print(f"dashboard: {url}/")
-    if keep_serving:
-        console.print("serving until Ctrl-C")
-        with contextlib.suppress(KeyboardInterrupt):
-            thread.join()
-    server.should_exit = True
-    thread.join(timeout=10)
-
-
-def _wait_for(url: str, thread: threading.Thread, timeout: float = 30) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if not thread.is_alive():
-            raise _fail(f"the teacher did not start (is port {url.rsplit(':', 1)[1]} taken?)")
-        try:
-            if httpx.get(url + "/health", timeout=1).status_code == 200:
-                return
-        except httpx.TransportError:
-            time.sleep(0.1)
-    raise _fail("the teacher did not come up in time")
+    try:
+        teacher_process.start()
+    except RuntimeError as exc:
+        raise _fail(
+            f"the teacher did not start (ports {port}, {zenoh_port} taken?): {exc}"
+        ) from exc
+    url = teacher_process.url
+    console.print(f"teacher up: REST {url} (docs {url}/docs), zenoh {teacher_process.zenoh}")
+    try:
+        spec = {
+            "name": "demo",
+            "curriculum": "main",
+            "policy": {"kind": "adaptive", "beta": 1.0, "kappa": kappa},
+            "epoch_budget": epochs,
+            "eval_every": max(1, epochs // 2),
+            "labels": {"algo": "PPOLag", "demo": "true"},
+        }
+        run = RunPublic.model_validate(_request(url, None, "POST", "/runs", spec))
+        _request(url, None, "POST", f"/runs/{run.id}/start")
+        console.print(f"run {run.id}: {epochs} epochs of PPOLag, adaptive(beta=1.0, kappa={kappa})")
+        with ZenohTeacher(teacher_process.zenoh) as teacher:
+            train_worker(teacher, run.id, None, Path("runs"), "demo")
+        progression = _request(url, None, "GET", f"/runs/{run.id}/progression")
+        print_progression(Progression.model_validate(progression))
+        console.print(f"dashboard: {url}/")
+        if keep_serving and teacher_process.proc is not None:
+            console.print("serving until Ctrl-C")
+            with contextlib.suppress(KeyboardInterrupt):
+                teacher_process.proc.wait()
+    finally:
+        teacher_process.stop()
 
 
 # -- runs ----------------------------------------------------------------------------
